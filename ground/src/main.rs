@@ -1,1 +1,312 @@
-fn main() {}
+//! `freedrop` — the ground station of the freedrop drop-model instrumentation chain.
+//!
+//! Subcommands: `scale` (model design by the dynamic scaling laws of AEDC-TR-96-7 Appendix A,
+//! and the check of its Table 1). Exit codes: 0 success, 2 bad arguments or input, 1 anything
+//! else.
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use freedrop_ground::case::{self, Case, CaseError};
+use freedrop_ground::units::{UnitSystem, lambda_text, parse_ratio, sig};
+use freedrop_ground::{scale, table1};
+use freedrop_shared::scaling::{Law, Scaling};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(
+    name = "freedrop",
+    version,
+    about = "freedrop ground station: scaling, capture, decoding and reduction of instrumented drop-model data"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Scale a store between full scale and model scale (Appendix A); print its properties the
+    /// way Table 1 lists them, or check the printed Table 1.
+    Scale(ScaleArgs),
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum LawArg {
+    Froude,
+    Heavy,
+    Light,
+}
+
+impl From<LawArg> for Law {
+    fn from(l: LawArg) -> Law {
+        match l {
+            LawArg::Froude => Law::Froude,
+            LawArg::Heavy => Law::Heavy,
+            LawArg::Light => Law::Light,
+        }
+    }
+}
+
+#[derive(Clone, Copy, ValueEnum, PartialEq)]
+enum Format {
+    /// Aligned table: the source and the scaled case side by side.
+    Table,
+    /// CSV with the report's names as headers, one row for the scaled case.
+    Csv,
+    /// The scaled case as a case file (`--case` reads it back).
+    Toml,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum UnitsArg {
+    /// ft, ft², slug·ft², lb/ft (the report's).
+    Ft,
+    /// in, in², lb·in², lb/in (the model designer's, Figure 7).
+    In,
+}
+
+#[derive(Args)]
+struct ScaleArgs {
+    /// Built-in case by Table 1 run number (101-104; 201-206 and 301-306 with --inverse).
+    #[arg(long, conflicts_with = "case", required_unless_present_any = ["case", "check_table1"])]
+    run: Option<String>,
+    /// Case file (TOML; see docs/case-file.md).
+    #[arg(long, value_name = "FILE.toml")]
+    case: Option<PathBuf>,
+    /// Scaling law.
+    #[arg(long, value_enum)]
+    law: Option<LawArg>,
+    /// Scale factor Λ, as a fraction (1/15) or a decimal (0.0667).
+    #[arg(long, value_parser = parse_ratio, allow_hyphen_values = true)]
+    lambda: Option<f64>,
+    /// Tunnel-to-flight dynamic-pressure ratio Q'/Q.
+    #[arg(long = "q-ratio", value_parser = positive, default_value = "1", allow_hyphen_values = true)]
+    q_ratio: f64,
+    /// Tunnel-to-flight static-temperature ratio T'/T.
+    #[arg(long = "t-ratio", value_parser = positive, default_value = "1", allow_hyphen_values = true)]
+    t_ratio: f64,
+    /// Go from model scale to full scale (by the case's own law unless --law is given).
+    #[arg(long)]
+    inverse: bool,
+    /// Output format.
+    #[arg(long, value_enum, default_value = "table")]
+    format: Format,
+    /// Units for lengths, areas, inertias and ejector slopes.
+    #[arg(long, value_enum, default_value = "ft")]
+    units: UnitsArg,
+    /// Recompute Table 1 rows 201-206 from 101-104 and list where the printed table disagrees.
+    #[arg(long = "check-table1", conflicts_with_all = ["run", "case", "law", "lambda", "inverse"])]
+    check_table1: bool,
+    /// With --check-table1: list every printed value, not only the disagreements.
+    #[arg(long, requires = "check_table1")]
+    all: bool,
+}
+
+fn positive(s: &str) -> Result<f64, String> {
+    let x: f64 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{s}` is not a number"))?;
+    if x.is_finite() && x > 0.0 {
+        Ok(x)
+    } else {
+        Err(format!("`{s}` must be a finite number greater than 0"))
+    }
+}
+
+/// A failure, and whether it was the user's input (exit 2) or something else (exit 1).
+struct Failure {
+    message: String,
+    usage: bool,
+}
+
+/// Every case error is the user's input: a missing or malformed file, an unknown run, an
+/// impossible parameter.
+impl From<CaseError> for Failure {
+    fn from(e: CaseError) -> Self {
+        Failure {
+            message: e.to_string(),
+            usage: true,
+        }
+    }
+}
+
+fn usage(message: impl Into<String>) -> Failure {
+    Failure {
+        message: message.into(),
+        usage: true,
+    }
+}
+
+fn run_scale(a: ScaleArgs) -> Result<String, Failure> {
+    let units = match a.units {
+        UnitsArg::Ft => UnitSystem::Feet,
+        UnitsArg::In => UnitSystem::Inches,
+    };
+    if a.check_table1 {
+        return check_table1(a.format, a.all);
+    }
+    let source = match (&a.run, &a.case) {
+        (Some(r), _) => case::builtin(r)?,
+        (None, Some(p)) => Case::from_file(p)?,
+        (None, None) => return Err(usage("give --run N or --case FILE.toml")),
+    };
+    let scaling = match (a.law, a.lambda) {
+        (Some(law), Some(lambda)) => Some(
+            Scaling::new(law.into(), lambda, a.q_ratio, a.t_ratio)
+                .map_err(|e| usage(e.to_string()))?,
+        ),
+        (Some(_), None) => return Err(usage("--law needs --lambda (e.g. --lambda 1/15)")),
+        (None, Some(_)) => return Err(usage("--lambda needs --law (froude, heavy or light)")),
+        (None, None) => None,
+    };
+    let mut result = if a.inverse {
+        source.to_full(scaling.as_ref())?
+    } else {
+        let s = scaling.ok_or_else(|| {
+            usage("give --law and --lambda (or --inverse for a model-scale case)")
+        })?;
+        source.to_model(&s)?
+    };
+    // Name the result after the built-in run it is, if any (101 heavy 1/15 at 0.3 is 202).
+    match case::identify(&result) {
+        Some(run) => {
+            result = case::builtin(run)?;
+        }
+        None => {
+            result.run = match &result.scale {
+                Some(s) => format!("{}-{}-{}", source.run, s.law, lambda_text(s.lambda)),
+                None => format!("{}-full", source.run),
+            };
+        }
+    }
+    Ok(match a.format {
+        Format::Toml => result.to_toml(),
+        Format::Csv => {
+            scale::to_csv(&[scale::rows(&result)?], units).map_err(|e| usage(e.to_string()))?
+        }
+        Format::Table => {
+            let label = |c: &Case| match &c.scale {
+                None => "FULL SCALE".to_string(),
+                Some(s) => format!("{} {}", s.law.name().to_uppercase(), lambda_text(s.lambda)),
+            };
+            let mut out = format!(
+                "Run {}: {}\n{}\n\n",
+                source.run,
+                source.description,
+                match &result.scale {
+                    Some(s) => format!(
+                        "Scaled to model by the {} law: Λ = {} = {}, Q'/Q = {}, T'/T = {}",
+                        s.law,
+                        lambda_text(s.lambda),
+                        sig(s.lambda, 6),
+                        s.qratio,
+                        s.tratio
+                    ),
+                    None => "Scaled to full scale by the inverse law".to_string(),
+                }
+            );
+            out.push_str(&scale::to_table(
+                &[label(&source), label(&result)],
+                &[scale::rows(&source)?, scale::rows(&result)?],
+                units,
+            ));
+            out
+        }
+    })
+}
+
+fn check_table1(format: Format, all: bool) -> Result<String, Failure> {
+    let checks = table1::check()?;
+    let shown: Vec<_> = checks.iter().filter(|c| all || !c.agrees).collect();
+    let agree = checks.iter().filter(|c| c.agrees).count();
+    match format {
+        Format::Csv => {
+            let mut w = csv::Writer::from_writer(Vec::new());
+            let io = |e: csv::Error| Failure {
+                message: e.to_string(),
+                usage: false,
+            };
+            w.write_record(["RUN", "FIELD", "PRINTED", "COMPUTED", "AGREES", "NOTE"])
+                .map_err(io)?;
+            for c in &shown {
+                w.write_record([
+                    c.run.as_str(),
+                    c.field.as_str(),
+                    &c.printed,
+                    &c.computed,
+                    if c.agrees { "yes" } else { "no" },
+                    &c.note,
+                ])
+                .map_err(io)?;
+            }
+            let bytes = w.into_inner().map_err(|e| Failure {
+                message: e.to_string(),
+                usage: false,
+            })?;
+            Ok(String::from_utf8_lossy(&bytes).into_owned())
+        }
+        Format::Table | Format::Toml => {
+            let mut out = format!(
+                "Table 1 rows 201-206 recomputed from 101-104 by the heavy law (Λ = 1/15, T'/T = 1):\n{agree} of {} printed values agree at their printed precision; {} disagree.\n\n",
+                checks.len(),
+                checks.len() - agree
+            );
+            let mut lines = vec![[
+                "RUN".to_string(),
+                "FIELD".into(),
+                "PRINTED".into(),
+                "LAW GIVES".into(),
+                "VERDICT".into(),
+                "NOTE".into(),
+            ]];
+            for c in &shown {
+                lines.push([
+                    c.run.clone(),
+                    c.field.clone(),
+                    c.printed.clone(),
+                    c.computed.clone(),
+                    if c.agrees {
+                        "ok".into()
+                    } else {
+                        "DISAGREES".into()
+                    },
+                    c.note.clone(),
+                ]);
+            }
+            let w: Vec<usize> = (0..6)
+                .map(|i| {
+                    lines
+                        .iter()
+                        .map(|l| l[i].chars().count())
+                        .max()
+                        .unwrap_or(0)
+                })
+                .collect();
+            for l in &lines {
+                let s: String = (0..6)
+                    .map(|i| format!("{:<width$}  ", l[i], width = w[i]))
+                    .collect();
+                out.push_str(s.trim_end());
+                out.push('\n');
+            }
+            Ok(out)
+        }
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Scale(a) => run_scale(a),
+    };
+    match result {
+        Ok(text) => {
+            print!("{text}");
+            ExitCode::SUCCESS
+        }
+        Err(f) => {
+            eprintln!("error: {}", f.message);
+            ExitCode::from(if f.usage { 2 } else { 1 })
+        }
+    }
+}

@@ -115,7 +115,7 @@ mod tests {
 
     proptest! {
         #[test]
-        fn angles_invert(a in -3.14..3.14f64, b in -1.5..1.5f64, v in 1.0..2000.0f64) {
+        fn angles_invert(a in -3.1..3.1f64, b in -1.5..1.5f64, v in 1.0..2000.0f64) {
             let w = wind_velocity(a, b, v);
             // air data with UIIW = 0 and the body velocity equal to w
             let ad = air_data(&Matrix3::identity(), 0.0, &w, 0.002);

@@ -48,6 +48,17 @@ pub struct Coefficients<T> {
     pub cln: T,
 }
 
+/// The flow and motion state the coefficients are referred to.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Flow<T> {
+    /// QA, dynamic pressure on the store, lb/ft² (Eq. 16).
+    pub qa: T,
+    /// VTOTBW, speed relative to the air, ft/s (Eq. 15).
+    pub vtotbw: T,
+    /// (PBBI, QBBI, RBBI), rad/s.
+    pub rates: Vector3<T>,
+}
+
 /// The non-dimensional rates (P·XLL, Q·XLM, R·XLN)/(2·VTOTBW·√Λ) that multiply the damping
 /// derivatives in Eq. (18). `sqrt_lambda` is `None` (factor 1) except when reducing re-scaled
 /// drop data (Section 3.3), where it is `Some(√Λ)`.
@@ -67,19 +78,17 @@ fn damping_increments<T: Real>(
 }
 
 /// Eqs. (17)–(18): coefficients from the aerodynamic force and moment about the cg (body
-/// axes, lb and ft·lb), the dynamic pressure QA and speed VTOTBW, and the body rates.
+/// axes, lb and ft·lb) and the flow state (QA, VTOTBW, body rates).
 pub fn coefficients_from_loads<T: Real>(
     force: &Vector3<T>,
     moment: &Vector3<T>,
-    qa: T,
-    vtotbw: T,
-    rates: &Vector3<T>,
+    flow: &Flow<T>,
     r: &Reference<T>,
     d: &Damping<T>,
     sqrt_lambda: Option<T>,
 ) -> Coefficients<T> {
-    let qs = qa * r.s;
-    let damp = damping_increments(rates, vtotbw, r, d, sqrt_lambda);
+    let qs = flow.qa * r.s;
+    let damp = damping_increments(&flow.rates, flow.vtotbw, r, d, sqrt_lambda);
     Coefficients {
         // Eq. (17)
         ca: -force.x / qs,
@@ -96,15 +105,13 @@ pub fn coefficients_from_loads<T: Real>(
 /// (body axes, about the cg) from static coefficients plus damping.
 pub fn loads_from_coefficients<T: Real>(
     k: &Coefficients<T>,
-    qa: T,
-    vtotbw: T,
-    rates: &Vector3<T>,
+    flow: &Flow<T>,
     r: &Reference<T>,
     d: &Damping<T>,
     sqrt_lambda: Option<T>,
 ) -> (Vector3<T>, Vector3<T>) {
-    let qs = qa * r.s;
-    let damp = damping_increments(rates, vtotbw, r, d, sqrt_lambda);
+    let qs = flow.qa * r.s;
+    let damp = damping_increments(&flow.rates, flow.vtotbw, r, d, sqrt_lambda);
     let force = Vector3::new(-k.ca * qs, k.cy * qs, -k.cn * qs);
     let moment = Vector3::new(
         (k.cll + damp.x) * qs * r.xll,
@@ -138,12 +145,15 @@ mod tests {
             cmq: -15.0,
             cnr: 0.0,
         };
+        let flow = Flow {
+            qa: 1000.0,
+            vtotbw: 1000.0,
+            rates: Vector3::new(0.0, 10.0, 0.0),
+        };
         let k = coefficients_from_loads(
             &Vector3::new(-5796.0, 0.0, -2.0 * 5796.0),
             &Vector3::new(0.0, my, 0.0),
-            1000.0,
-            1000.0,
-            &Vector3::new(0.0, 10.0, 0.0),
+            &flow,
             &TANK,
             &d,
             None,
@@ -155,9 +165,7 @@ mod tests {
         let k2 = coefficients_from_loads(
             &Vector3::zeros(),
             &Vector3::new(0.0, my, 0.0),
-            1000.0,
-            1000.0,
-            &Vector3::new(0.0, 10.0, 0.0),
+            &flow,
             &TANK,
             &d,
             Some((1.0f64 / 15.0).sqrt()),
@@ -173,9 +181,9 @@ mod tests {
                                          qa in 1.0..3000.0f64, v in 10.0..1200.0f64) {
             let k = Coefficients { ca, cy, cn, cll: cl, clm: cm, cln: cnn };
             let d = Damping { clp: -5.0, cmq: -15.0, cnr: -15.0 };
-            let w = Vector3::new(p, q, r);
-            let (f, m) = loads_from_coefficients(&k, qa, v, &w, &TANK, &d, None);
-            let back = coefficients_from_loads(&f, &m, qa, v, &w, &TANK, &d, None);
+            let flow = Flow { qa, vtotbw: v, rates: Vector3::new(p, q, r) };
+            let (f, m) = loads_from_coefficients(&k, &flow, &TANK, &d, None);
+            let back = coefficients_from_loads(&f, &m, &flow, &TANK, &d, None);
             prop_assert!((back.ca - ca).abs() < 1e-9 && (back.cy - cy).abs() < 1e-9 && (back.cn - cn).abs() < 1e-9);
             prop_assert!((back.cll - cl).abs() < 1e-9 && (back.clm - cm).abs() < 1e-9 && (back.cln - cnn).abs() < 1e-9);
         }
