@@ -36,9 +36,196 @@ pub struct Case {
     /// Instrumentation.
     #[serde(default)]
     pub sensors: Sensors,
+    /// Body geometry (a body of revolution), at the case's own scale.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub geometry: Option<Geometry>,
+    /// Aerodynamic model.
+    #[serde(default)]
+    pub aero: Aero,
     /// For a model-scale case: the law and parameters it was scaled with from full scale.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub scale: Option<ModelScale>,
+}
+
+/// A body of revolution: radius against station from the nose, both in ft, at the case's
+/// scale; linear between points.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "UPPERCASE", try_from = "GeometryRaw")]
+pub struct Geometry {
+    /// (station aft of the nose, radius) pairs, ft, stations increasing.
+    pub profile: Vec<[f64; 2]>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "UPPERCASE")]
+struct GeometryRaw {
+    #[serde(default)]
+    profile: Option<Vec<[f64; 2]>>,
+    #[serde(default)]
+    shape: Option<String>,
+    #[serde(default, deserialize_with = "units::length_pos_opt")]
+    length: Option<f64>,
+}
+
+/// The shapes a case file can name instead of giving a PROFILE.
+pub const SHAPES: &[&str] = &["TANK600"];
+
+impl TryFrom<GeometryRaw> for Geometry {
+    type Error = String;
+    fn try_from(r: GeometryRaw) -> Result<Self, String> {
+        let g =
+            match (r.profile, r.shape, r.length) {
+                (Some(profile), None, None) => Geometry { profile },
+                (None, Some(shape), Some(length)) => match shape.as_str() {
+                    "TANK600" => {
+                        let base = Geometry::tank_600_gal();
+                        let k = length / base.length();
+                        Geometry {
+                            profile: base.profile.iter().map(|p| [p[0] * k, p[1] * k]).collect(),
+                        }
+                    }
+                    other => {
+                        return Err(format!(
+                            "geometry: unknown SHAPE `{other}` (known: {})",
+                            SHAPES.join(", ")
+                        ));
+                    }
+                },
+                (None, Some(_), None) => {
+                    return Err(
+                        "geometry: SHAPE needs LENGTH (the body length at the case's scale)".into(),
+                    );
+                }
+                _ => return Err(
+                    "geometry: give either PROFILE = [[station, radius], ...] or SHAPE and LENGTH"
+                        .into(),
+                ),
+            };
+        g.validate()?;
+        Ok(g)
+    }
+}
+
+impl Geometry {
+    /// At least two points, finite, stations non-decreasing from 0, radii ≥ 0, some volume.
+    pub fn validate(&self) -> Result<(), String> {
+        if self.profile.len() < 2 {
+            return Err("geometry PROFILE needs at least two [station, radius] points".into());
+        }
+        for (i, p) in self.profile.iter().enumerate() {
+            if !p.iter().all(|x| x.is_finite()) || p[1] < 0.0 {
+                return Err(format!(
+                    "geometry PROFILE point {}: station and radius must be finite, radius ≥ 0",
+                    i + 1
+                ));
+            }
+            if i > 0 && p[0] < self.profile[i - 1][0] {
+                return Err(format!(
+                    "geometry PROFILE point {}: stations must not decrease",
+                    i + 1
+                ));
+            }
+        }
+        if self.profile[0][0] != 0.0 {
+            return Err("geometry PROFILE must start at the nose, station 0".into());
+        }
+        if self.profile.iter().all(|p| p[1] == 0.0) || self.length() <= 0.0 {
+            return Err("geometry PROFILE encloses no volume".into());
+        }
+        Ok(())
+    }
+
+    /// Body length, ft.
+    pub fn length(&self) -> f64 {
+        self.profile.last().map_or(0.0, |p| p[0])
+    }
+
+    /// The 600-gal tank of Figure 2 at full scale (its 1/15-scale inch table × 15 / 12).
+    pub fn tank_600_gal() -> Geometry {
+        // Figure 2: stations (in) from the nose and radii (in) at 1/15 scale; the tail is the
+        // nose mirrored (17.333 − station); constant 1.087 in between 7.333 and 10.000 in.
+        const NOSE: [(f64, f64); 27] = [
+            (0.0, 0.0),
+            (0.067, 0.066),
+            (0.133, 0.102),
+            (0.200, 0.134),
+            (0.267, 0.163),
+            (0.333, 0.190),
+            (0.667, 0.309),
+            (1.000, 0.411),
+            (1.333, 0.502),
+            (1.667, 0.584),
+            (2.000, 0.659),
+            (2.333, 0.727),
+            (2.667, 0.791),
+            (3.000, 0.846),
+            (3.333, 0.893),
+            (3.667, 0.932),
+            (4.000, 0.964),
+            (4.333, 0.992),
+            (4.667, 1.015),
+            (5.000, 1.034),
+            (5.333, 1.049),
+            (5.667, 1.061),
+            (6.000, 1.071),
+            (6.333, 1.078),
+            (6.667, 1.083),
+            (7.000, 1.086),
+            (7.333, 1.087),
+        ];
+        const LENGTH: f64 = 17.333;
+        let k = 15.0 / 12.0;
+        let mut profile: Vec<[f64; 2]> = NOSE.iter().map(|&(x, r)| [x * k, r * k]).collect();
+        profile.extend(NOSE.iter().rev().map(|&(x, r)| [(LENGTH - x) * k, r * k]));
+        Geometry { profile }
+    }
+}
+
+/// Which aerodynamic model drives the store.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "UPPERCASE")]
+pub enum AeroModel {
+    /// Viscous crossflow with the Munk couple, from the geometry (BRIEF §4).
+    #[default]
+    Crossflow,
+    /// A tabulated database: CSV of ALPHAS (deg), CA, CN, CLM about the cg.
+    Table,
+    /// No aerodynamic loads (closed-form checks).
+    None,
+}
+
+/// The aerodynamic model and its parameters.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "UPPERCASE")]
+pub struct Aero {
+    /// Model.
+    #[serde(default)]
+    pub model: AeroModel,
+    /// Zero-lift axial-force coefficient, CA = CA0·cos α.
+    #[serde(default = "default_ca0", deserialize_with = "units::number")]
+    pub ca0: f64,
+    /// The database file for MODEL = "TABLE" (relative to the case file).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub table: Option<PathBuf>,
+}
+
+/// CA0 for the finless tank near Mach 0.9: BRIEF §4 gives "of order 0.1–0.3"; 0.2 is the
+/// middle, typical of a streamlined body of fineness ratio 8 with transonic wave drag
+/// (Hoerner, Fluid-Dynamic Drag, 1965, ch. 16).
+pub const DEFAULT_CA0: f64 = 0.2;
+
+fn default_ca0() -> f64 {
+    DEFAULT_CA0
+}
+
+impl Default for Aero {
+    fn default() -> Self {
+        Aero {
+            model: AeroModel::Crossflow,
+            ca0: DEFAULT_CA0,
+            table: None,
+        }
+    }
 }
 
 /// Mass properties and reference geometry, at the case's own scale.
@@ -292,6 +479,26 @@ pub struct Sensors {
     /// Accelerometer location.
     #[serde(default)]
     pub accel: AccelLocation,
+    /// Further points whose body-measured accelerations are reported (GAXMB<NAME>I …).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub point: Vec<SensorPoint>,
+}
+
+/// A point fixed in the body where accelerations are wanted.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "UPPERCASE")]
+pub struct SensorPoint {
+    /// Short upper-case name: the point's letter in GAXMB<NAME>I (N is the nose, built in).
+    pub name: String,
+    /// XBNB, position relative to the cg, body X, ft.
+    #[serde(deserialize_with = "units::length")]
+    pub xbnb: f64,
+    /// YBNB, ft.
+    #[serde(default, deserialize_with = "units::length")]
+    pub ybnb: f64,
+    /// ZBNB, ft.
+    #[serde(default, deserialize_with = "units::length")]
+    pub zbnb: f64,
 }
 
 /// How a model-scale case relates to full scale.
@@ -453,6 +660,32 @@ impl Case {
         if let Some(e) = &self.ejector {
             e.validate()?;
         }
+        if let Some(g) = &self.geometry {
+            g.validate()?;
+        }
+        match self.aero.model {
+            AeroModel::Crossflow if self.geometry.is_none() => {
+                return Err("aero: MODEL = \"CROSSFLOW\" needs a [geometry] PROFILE".into());
+            }
+            AeroModel::Table if self.aero.table.is_none() => {
+                return Err("aero: MODEL = \"TABLE\" needs TABLE = \"file.csv\"".into());
+            }
+            _ => {}
+        }
+        for p in &self.sensors.point {
+            if p.name.is_empty()
+                || !p
+                    .name
+                    .chars()
+                    .all(|c| c.is_ascii_uppercase() || c.is_ascii_digit())
+                || p.name == "B"
+            {
+                return Err(format!(
+                    "sensors: POINT NAME `{}` must be upper-case letters or digits (not B, the cg)",
+                    p.name
+                ));
+            }
+        }
         atmosphere::standard(self.flight.h).map_err(|e| format!("flight: {e}"))?;
         Ok(())
     }
@@ -577,7 +810,28 @@ impl Case {
                 dtout: f(Time, self.simulation.dtout),
                 duration: f(Time, self.simulation.duration),
             },
-            sensors: self.sensors.clone(),
+            sensors: Sensors {
+                accel: self.sensors.accel,
+                point: self
+                    .sensors
+                    .point
+                    .iter()
+                    .map(|p| SensorPoint {
+                        name: p.name.clone(),
+                        xbnb: f(Length, p.xbnb),
+                        ybnb: f(Length, p.ybnb),
+                        zbnb: f(Length, p.zbnb),
+                    })
+                    .collect(),
+            },
+            geometry: self.geometry.as_ref().map(|g| Geometry {
+                profile: g
+                    .profile
+                    .iter()
+                    .map(|p| [f(Length, p[0]), f(Length, p[1])])
+                    .collect(),
+            }),
+            aero: self.aero.clone(),
             scale: self.scale.clone(),
         }
     }
@@ -698,6 +952,8 @@ fn table1_full_scale(run: &str) -> Option<Case> {
         flight: report_flight(),
         simulation,
         sensors: Sensors::default(),
+        geometry: Some(Geometry::tank_600_gal()),
+        aero: Aero::default(),
         scale: None,
     })
 }
@@ -797,12 +1053,32 @@ pub fn identify(case: &Case) -> Option<&'static str> {
         let mut c = c.clone();
         c.run.clear();
         c.description.clear();
-        c.to_toml()
+        toml::Value::try_from(&c).ok()
     };
-    let k = key(case);
-    builtin_runs()
-        .into_iter()
-        .find(|r| builtin(r).is_ok_and(|b| key(&b) == k))
+    let k = key(case)?;
+    builtin_runs().into_iter().find(|r| {
+        builtin(r)
+            .ok()
+            .and_then(|b| key(&b))
+            .is_some_and(|b| nearly_equal(&k, &b))
+    })
+}
+
+/// Structural equality of two TOML values, numbers equal to 1e-12 relative.
+fn nearly_equal(a: &toml::Value, b: &toml::Value) -> bool {
+    use toml::Value::*;
+    match (a, b) {
+        (Float(x), Float(y)) => (x - y).abs() <= 1e-12 * x.abs().max(y.abs()),
+        (Array(x), Array(y)) => {
+            x.len() == y.len() && x.iter().zip(y).all(|(p, q)| nearly_equal(p, q))
+        }
+        (Table(x), Table(y)) => {
+            x.len() == y.len()
+                && x.iter()
+                    .all(|(k, v)| y.get(k).is_some_and(|w| nearly_equal(v, w)))
+        }
+        _ => a == b,
+    }
 }
 
 /// Every built-in run number.

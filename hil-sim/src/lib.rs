@@ -1,0 +1,17 @@
+//! `freedrop-hil` — the hardware-in-the-loop simulator's library: a 6-DOF trajectory model of
+//! the store (the truth source for every other part of freedrop) that reproduces the runs of
+//! AEDC-TR-96-7, and the sensor readings it implies.
+//!
+//! - [`geometry`]: integral properties of a body of revolution (Figure 2's tank).
+//! - [`aero`]: static aerodynamics behind a trait — viscous crossflow (Jorgensen) or a table.
+//! - [`eom`]: the rigid-body equations of motion, pivot restraint and ejector; RK4.
+//! - [`sim`]: a case's drop from release, with exact pivot release and the output rows.
+//! - [`summary`]: the ranges an instrument must cover (Concluding Remarks 1).
+#![deny(unsafe_code)]
+#![warn(missing_docs)]
+
+pub mod aero;
+pub mod eom;
+pub mod geometry;
+pub mod sim;
+pub mod summary;

@@ -1,0 +1,159 @@
+//! The ranges an instrument must cover, from a simulated drop (Concluding Remarks 1): the
+//! largest body-measured acceleration at the cg and at each sensor point, the largest body
+//! rate and angular acceleration, the pivot release time and the times the pitch passes ±90°.
+use crate::sim::Trajectory;
+
+/// Extremes of a trajectory.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Ranges {
+    /// Span the ranges are taken over, s.
+    pub duration: f64,
+    /// max |GA·MB·I| per point (B, the cg, first): (point, max |component|, max |vector|), g.
+    pub accel: Vec<(String, f64, f64)>,
+    /// max |PBBI|, |QBBI|, |RBBI|, rad/s.
+    pub rate: [f64; 3],
+    /// max |DPBBI|, |DQBBI|, |DRBBI|, rad/s².
+    pub angular_accel: [f64; 3],
+    /// Pivot release time, s.
+    pub release_time: Option<f64>,
+    /// Times THABF passes ±90° (the store pointing straight up or down), s.
+    pub vertical_times: Vec<f64>,
+    /// Extremes of THABF, deg.
+    pub pitch_range: (f64, f64),
+}
+
+fn max_abs(v: &[f64]) -> f64 {
+    v.iter().fold(0.0f64, |m, x| m.max(x.abs()))
+}
+
+/// The ranges of a trajectory (take it with a row every integration step for true peaks).
+pub fn ranges(t: &Trajectory) -> Ranges {
+    let col = |n: &str| t.column(n).unwrap_or_default();
+    let time = col("TIME");
+    let mut points: Vec<String> = vec!["B".into()];
+    for (name, _) in &t.columns {
+        if let Some(p) = name.strip_prefix("GAXMB").and_then(|r| r.strip_suffix('I'))
+            && p != "B"
+        {
+            points.push(p.to_string());
+        }
+    }
+    let accel = points
+        .iter()
+        .map(|p| {
+            let (x, y, z) = (
+                col(&format!("GAXMB{p}I")),
+                col(&format!("GAYMB{p}I")),
+                col(&format!("GAZMB{p}I")),
+            );
+            let comp = max_abs(&x).max(max_abs(&y)).max(max_abs(&z));
+            let mag = x.iter().zip(&y).zip(&z).fold(0.0f64, |m, ((a, b), c)| {
+                m.max((a * a + b * b + c * c).sqrt())
+            });
+            (p.clone(), comp, mag)
+        })
+        .collect();
+    let th = col("THABF");
+    let mut vertical_times = vec![];
+    for i in 1..th.len() {
+        for level in [90.0, -90.0] {
+            let (a, b) = (th[i - 1] - level, th[i] - level);
+            if a == 0.0 || a * b < 0.0 {
+                vertical_times.push(time[i - 1] + (time[i] - time[i - 1]) * a / (a - b));
+            }
+        }
+    }
+    // THABF is in [−90°, 90°]: passing the vertical shows as touching ±90 — also catch the
+    // roll flip of the yaw-pitch-roll sequence there (PHIBF jumping by 180°).
+    let phi = col("PHIBF");
+    for i in 1..phi.len() {
+        if (phi[i] - phi[i - 1]).abs() > 90.0
+            && !vertical_times
+                .iter()
+                .any(|&v| (v - time[i]).abs() <= (time[i] - time[i - 1]) * 1.5)
+        {
+            // interpolate where |THABF| is largest between the two rows
+            vertical_times.push(if th[i].abs() > th[i - 1].abs() {
+                time[i]
+            } else {
+                time[i - 1]
+            });
+        }
+    }
+    vertical_times.sort_by(f64::total_cmp);
+    Ranges {
+        duration: time.last().copied().unwrap_or(0.0),
+        accel,
+        rate: [
+            max_abs(&col("PBBI")),
+            max_abs(&col("QBBI")),
+            max_abs(&col("RBBI")),
+        ],
+        angular_accel: [
+            max_abs(&col("DPBBI")),
+            max_abs(&col("DQBBI")),
+            max_abs(&col("DRBBI")),
+        ],
+        release_time: t.release_time,
+        vertical_times,
+        pitch_range: (
+            th.iter().copied().fold(f64::INFINITY, f64::min),
+            th.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        ),
+    }
+}
+
+impl Ranges {
+    /// In the form of Concluding Remarks 1.
+    pub fn remarks(&self, run: &str) -> String {
+        let cg = self.accel.first().map_or(0.0, |a| a.1);
+        let others: Vec<String> = self
+            .accel
+            .iter()
+            .skip(1)
+            .map(|(p, c, _)| format!("{c:.0} g at point {p}"))
+            .collect();
+        let rate = self.rate.iter().copied().fold(0.0, f64::max);
+        let acc = self.angular_accel.iter().copied().fold(0.0, f64::max);
+        let mut s = format!(
+            "Run {run}, first {:.4} s: instrumentation should measure linear accelerations up to {cg:.0} g at the cg{}, angular velocities up to {rate:.0} rad/s and angular accelerations up to {acc:.0} rad/s².\n",
+            self.duration,
+            if others.is_empty() {
+                String::new()
+            } else {
+                format!(" ({})", others.join(", "))
+            }
+        );
+        s.push_str("\nNAME       MAX        UNIT\n");
+        for (p, c, m) in &self.accel {
+            s.push_str(&format!(
+                "GA*MB{p}I    {c:<10.4} g      largest component (|vector| {m:.4} g)\n"
+            ));
+        }
+        for (n, v) in ["PBBI", "QBBI", "RBBI"].iter().zip(self.rate) {
+            s.push_str(&format!("{n:<10} {v:<10.4} rad/s\n"));
+        }
+        for (n, v) in ["DPBBI", "DQBBI", "DRBBI"].iter().zip(self.angular_accel) {
+            s.push_str(&format!("{n:<10} {v:<10.4} rad/s2\n"));
+        }
+        match self.release_time {
+            Some(t) => s.push_str(&format!("pivot release at {t:.5} s\n")),
+            None => s.push_str("the pivot did not release\n"),
+        }
+        s.push_str(&format!(
+            "THABF from {:.2} to {:.2} deg",
+            self.pitch_range.0, self.pitch_range.1
+        ));
+        if self.vertical_times.is_empty() {
+            s.push_str("; it never passes ±90°\n");
+        } else {
+            let v: Vec<String> = self
+                .vertical_times
+                .iter()
+                .map(|t| format!("{t:.4}"))
+                .collect();
+            s.push_str(&format!("; passes ±90° at {} s\n", v.join(", ")));
+        }
+        s
+    }
+}
