@@ -445,3 +445,10 @@ fn help_lists_every_subcommand() {
         assert!(out.contains(flag), "{flag}");
     }
 }
+
+#[test]
+fn the_example_case_file_is_run_101() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/cases/run101.toml");
+    let c = freedrop_ground::case::Case::from_file(&path).unwrap();
+    assert_eq!(freedrop_ground::case::identify(&c), Some("101"));
+}

@@ -7,10 +7,12 @@
 //! - [`eom`]: the rigid-body equations of motion, pivot restraint and ejector; RK4.
 //! - [`sim`]: a case's drop from release, with exact pivot release and the output rows.
 //! - [`summary`]: the ranges an instrument must cover (Concluding Remarks 1).
+//! - [`compare`]: two drops on a common time base (Section 3.2).
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
 
 pub mod aero;
+pub mod compare;
 pub mod eom;
 pub mod geometry;
 pub mod sim;

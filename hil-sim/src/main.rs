@@ -24,6 +24,21 @@ struct Cli {
 enum Command {
     /// Simulate a drop (6-DOF, pivot, ejector, crossflow aerodynamics) and write the truth CSV.
     Sim(SimArgs),
+    /// Compare two drops on a common time base (Section 3.2: re-scaled 302 against 101).
+    Compare(CompareArgs),
+}
+
+#[derive(Args)]
+struct CompareArgs {
+    /// The run compared (e.g. 302, re-scaled to full scale).
+    #[arg(long)]
+    run: String,
+    /// The reference run (e.g. 101).
+    #[arg(long)]
+    against: String,
+    /// Span from release, s (at the output scale), for each comparison; repeat for several.
+    #[arg(long, value_parser = positive, default_values = ["0.5", "1.0"])]
+    span: Vec<f64>,
 }
 
 #[derive(Args)]
@@ -140,10 +155,29 @@ fn run_sim(a: SimArgs) -> Result<(), Failure> {
     Ok(())
 }
 
+fn run_compare(a: CompareArgs) -> Result<(), Failure> {
+    let ca = case::builtin(&a.against)?;
+    let cb = case::builtin(&a.run)?;
+    // Every integration step of both, so neither is undersampled.
+    let ta = sim::run(&ca, Some(1), None)?;
+    let tb = sim::run(&cb, Some(1), None)?;
+    for span in &a.span {
+        let c = freedrop_hil::compare::compare(
+            &ta,
+            &tb,
+            *span,
+            &["XFBF", "ZFBF", "PITCH", "QBBI", "UBBI", "WBBI"],
+        );
+        println!("{}", c.table(&a.against, &a.run));
+    }
+    Ok(())
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Sim(a) => run_sim(a),
+        Command::Compare(a) => run_compare(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

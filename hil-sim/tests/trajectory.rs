@@ -224,24 +224,6 @@ fn the_reports_magnitudes_within_a_factor_of_2() {
     within_factor_2("101 g at the cg vs 204", r101.accel[0].1, r204.accel[0].1);
 }
 
-/// Pitch angle unwrapped through full turns, deg (NUBP is −180..180).
-fn unwrapped(v: &[f64]) -> Vec<f64> {
-    let mut out = Vec::with_capacity(v.len());
-    let mut offset = 0.0;
-    for (i, &x) in v.iter().enumerate() {
-        if i > 0 {
-            let d = x + offset - out[i - 1];
-            if d > 180.0 {
-                offset -= 360.0;
-            } else if d < -180.0 {
-                offset += 360.0;
-            }
-        }
-        out.push(x + offset);
-    }
-    out
-}
-
 #[test]
 fn rescaled_302_against_101() {
     // Section 3.2: "the scaled vertical drop position is in almost perfect agreement … whereas
@@ -273,14 +255,18 @@ fn rescaled_302_against_101() {
         col(&b, "XFBF").last().unwrap() < col(&a, "XFBF").last().unwrap(),
         "302 moves further aft"
     );
-    let (pa, pb) = (unwrapped(&col(&a, "NUBP")), unwrapped(&col(&b, "NUBP")));
-    let over: f64 = pa
-        .iter()
-        .zip(&pb)
-        .map(|(p, q)| q.abs() - p.abs())
-        .sum::<f64>()
-        / pa.len() as f64;
-    assert!(over > 2.0, "mean over-rotation {over}°");
+    let c = freedrop_hil::compare::compare(&a, &b, 0.5, &["XFBF", "ZFBF", "PITCH"]);
+    assert!((c.differences[0].max - ex).abs() < 1e-9 && (c.differences[1].max - ez).abs() < 1e-9);
+    assert!(
+        c.mean_over_rotation > 2.0,
+        "mean over-rotation {}°",
+        c.mean_over_rotation
+    );
+    assert!(
+        c.differences[2].max > 10.0,
+        "max over-rotation {}°",
+        c.differences[2].max
+    );
 }
 
 #[test]

@@ -1,0 +1,145 @@
+//! Comparison of two simulated drops on a common time base — the report's Section 3.2 check
+//! of a re-scaled model run (302) against the full-scale run it emulates (101).
+use crate::sim::Trajectory;
+
+/// Differences of one quantity, second run minus first.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Difference {
+    /// Column name.
+    pub name: String,
+    /// Largest |difference|.
+    pub max: f64,
+    /// Time of the largest difference, s.
+    pub at: f64,
+    /// RMS difference.
+    pub rms: f64,
+}
+
+/// A comparison over a span.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Comparison {
+    /// Span compared, s from release.
+    pub span: f64,
+    /// Per quantity.
+    pub differences: Vec<Difference>,
+    /// Mean over the span of |pitch₂| − |pitch₁|, deg (pitch unwrapped through full turns):
+    /// positive when the second run over-rotates.
+    pub mean_over_rotation: f64,
+}
+
+/// An angle history (deg, −180..180) unwrapped through full turns.
+pub fn unwrap_deg(v: &[f64]) -> Vec<f64> {
+    let mut out: Vec<f64> = Vec::with_capacity(v.len());
+    let mut offset = 0.0;
+    for &x in v {
+        if let Some(&last) = out.last() {
+            let d = x + offset - last;
+            if d > 180.0 {
+                offset -= 360.0;
+            } else if d < -180.0 {
+                offset += 360.0;
+            }
+        }
+        out.push(x + offset);
+    }
+    out
+}
+
+fn interp(t: &[f64], y: &[f64], x: f64) -> f64 {
+    let i = t.partition_point(|&v| v <= x).clamp(1, t.len() - 1);
+    let (t0, t1) = (t[i - 1], t[i]);
+    if t1 == t0 {
+        y[i]
+    } else {
+        y[i - 1] + (y[i] - y[i - 1]) * (x - t0) / (t1 - t0)
+    }
+}
+
+/// Compare `b` against `a` at `a`'s times up to `span` s. The pitch is compared as NUBP
+/// (pitch-yaw-roll, continuous through ±90°) unwrapped, and reported as PITCH.
+pub fn compare(a: &Trajectory, b: &Trajectory, span: f64, names: &[&str]) -> Comparison {
+    let (ta, tb) = (
+        a.column("TIME").unwrap_or_default(),
+        b.column("TIME").unwrap_or_default(),
+    );
+    let n = ta.iter().take_while(|&&t| t <= span + 1e-9).count();
+    let series = |t: &Trajectory, name: &str| -> Vec<f64> {
+        if name == "PITCH" {
+            unwrap_deg(&t.column("NUBP").unwrap_or_default())
+        } else {
+            t.column(name).unwrap_or_default()
+        }
+    };
+    let mut differences = vec![];
+    for &name in names {
+        let (ya, yb) = (series(a, name), series(b, name));
+        if ya.is_empty() || yb.is_empty() || n == 0 {
+            continue;
+        }
+        let (mut max, mut at, mut sum) = (0.0f64, 0.0, 0.0);
+        for i in 0..n {
+            let d = interp(&tb, &yb, ta[i]) - ya[i];
+            if d.abs() > max {
+                max = d.abs();
+                at = ta[i];
+            }
+            sum += d * d;
+        }
+        differences.push(Difference {
+            name: name.into(),
+            max,
+            at,
+            rms: (sum / n as f64).sqrt(),
+        });
+    }
+    let (pa, pb) = (series(a, "PITCH"), series(b, "PITCH"));
+    let mean_over_rotation = if n > 0 && !pb.is_empty() {
+        (0..n)
+            .map(|i| interp(&tb, &pb, ta[i]).abs() - pa[i].abs())
+            .sum::<f64>()
+            / n as f64
+    } else {
+        0.0
+    };
+    Comparison {
+        span,
+        differences,
+        mean_over_rotation,
+    }
+}
+
+impl Comparison {
+    /// An aligned table.
+    pub fn table(&self, a: &str, b: &str) -> String {
+        let mut s = format!(
+            "Run {b} against run {a}, first {:.3} s ({b} minus {a}):\n",
+            self.span
+        );
+        s.push_str("NAME      MAX |DIFF|   AT (s)   RMS\n");
+        for d in &self.differences {
+            s.push_str(&format!(
+                "{:<9} {:<12.4} {:<8.4} {:.4}\n",
+                d.name, d.max, d.at, d.rms
+            ));
+        }
+        s.push_str(&format!(
+            "mean pitch over-rotation {:.2} deg\n",
+            self.mean_over_rotation
+        ));
+        s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn unwrapping() {
+        assert_eq!(
+            unwrap_deg(&[170.0, -175.0, -100.0]),
+            vec![170.0, 185.0, 260.0]
+        );
+        assert_eq!(unwrap_deg(&[-170.0, 175.0]), vec![-170.0, -185.0]);
+    }
+}
