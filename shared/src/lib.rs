@@ -18,6 +18,7 @@
 //! - [`atmosphere`]: the U.S. Standard Atmosphere, 1976, to 65,617 ft, English units.
 //! - [`scaling`]: Froude, heavy and light scaling laws, both directions (Appendix A).
 //! - [`units`]: g0 and the few unit conversions the report's users work in.
+//! - [`wire`]: the telemetry wire format (frames, COBS, CRC-32, raw and Rice-coded samples).
 #![no_std]
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
@@ -32,6 +33,7 @@ pub mod coefficients;
 pub mod kinematics;
 pub mod scaling;
 pub mod units;
+pub mod wire;
 
 /// The float types the transfer math runs on (`f32` in the firmware, `f64` on the host).
 pub trait Real: nalgebra::RealField + Copy {}

@@ -27,9 +27,8 @@
 use core::fmt;
 
 /// One of the three compromise scaling laws of Appendix A-3.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(rename_all = "lowercase"))]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Law {
     /// Froude scaling: motion scaling kept, Mach number not matched.
     Froude,
@@ -150,8 +149,7 @@ impl fmt::Display for ScalingError {
 impl core::error::Error for ScalingError {}
 
 /// A scaling law with its parameters: full scale ↔ model scale.
-#[derive(Clone, Copy, Debug, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct Scaling {
     law: Law,
     lambda: f64,
@@ -293,12 +291,8 @@ impl Scaling {
 
 /// One linear piece of an ejector force law: `F(s) = f0 − slope·s` (lb) for
 /// `from ≤ s < to` (ft of stroke), as Table 1 writes "8700 − 1400 (stroke)".
-#[derive(Clone, Copy, Debug, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(
-    feature = "serde",
-    serde(rename_all = "UPPERCASE", deny_unknown_fields)
-)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "UPPERCASE", deny_unknown_fields)]
 pub struct EjectorSegment {
     /// Stroke at which the segment starts, ft.
     pub from: f64,

@@ -1,0 +1,462 @@
+//! Sample-block payloads: raw packed i16, and lossless compression by a fixed polynomial
+//! predictor with Rice-coded residuals (as Shorten and FLAC do), predictor order and Rice
+//! parameter chosen per block and per channel. The layout is specified in
+//! `docs/wire-format.md` §5; this is its reference implementation.
+//!
+//! Samples are sample-major: `samples[set * channels + channel]`.
+use super::WireError;
+
+/// Sample-block encodings.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum Encoding {
+    /// Packed little-endian i16, sample-major.
+    Raw,
+    /// Fixed predictor (order 0–3) + Rice-coded residuals, per channel.
+    Rice,
+}
+
+/// Rice parameter value meaning "this channel is stored verbatim".
+pub const VERBATIM: u8 = 0x3F;
+/// Largest Rice parameter used.
+pub const MAX_K: u8 = 20;
+/// Unary prefixes of this many ones escape to a 20-bit raw zig-zag value.
+pub const ESCAPE: u32 = 16;
+/// Bits of an escaped value.
+pub const ESCAPE_BITS: u32 = 20;
+
+/// MSB-first bit writer over a byte slice; fails cleanly when full.
+struct BitWriter<'a> {
+    out: &'a mut [u8],
+    pos: usize, // bytes completed
+    acc: u32,
+    nbits: u32,
+}
+
+impl<'a> BitWriter<'a> {
+    fn new(out: &'a mut [u8]) -> Self {
+        BitWriter {
+            out,
+            pos: 0,
+            acc: 0,
+            nbits: 0,
+        }
+    }
+
+    fn byte(&mut self, b: u8) -> Result<(), WireError> {
+        let slot = self.out.get_mut(self.pos).ok_or(WireError::BufferFull)?;
+        *slot = b;
+        self.pos += 1;
+        Ok(())
+    }
+
+    /// Write the low `n` (≤ 24) bits of `v`.
+    fn bits(&mut self, v: u32, n: u32) -> Result<(), WireError> {
+        if n == 0 {
+            return Ok(());
+        }
+        self.acc = (self.acc << n) | (v & ((1u32 << n) - 1));
+        self.nbits += n;
+        while self.nbits >= 8 {
+            self.nbits -= 8;
+            self.byte((self.acc >> self.nbits) as u8)?;
+        }
+        self.acc &= (1u32 << self.nbits).wrapping_sub(1);
+        Ok(())
+    }
+
+    /// Pad to a byte boundary with zeros.
+    fn align(&mut self) -> Result<(), WireError> {
+        if self.nbits > 0 {
+            let pad = 8 - self.nbits;
+            self.bits(0, pad)?;
+        }
+        Ok(())
+    }
+}
+
+/// MSB-first bit reader; every read is bounds-checked.
+struct BitReader<'a> {
+    data: &'a [u8],
+    bit: usize,
+}
+
+impl<'a> BitReader<'a> {
+    fn new(data: &'a [u8]) -> Self {
+        BitReader { data, bit: 0 }
+    }
+
+    fn bit(&mut self) -> Result<u32, WireError> {
+        let byte = *self.data.get(self.bit / 8).ok_or(WireError::Truncated)?;
+        let b = (byte >> (7 - (self.bit % 8))) & 1;
+        self.bit += 1;
+        Ok(u32::from(b))
+    }
+
+    fn bits(&mut self, n: u32) -> Result<u32, WireError> {
+        let mut v = 0u32;
+        for _ in 0..n {
+            v = (v << 1) | self.bit()?;
+        }
+        Ok(v)
+    }
+
+    fn byte(&mut self) -> Result<u8, WireError> {
+        self.align();
+        let b = *self.data.get(self.bit / 8).ok_or(WireError::Truncated)?;
+        self.bit += 8;
+        Ok(b)
+    }
+
+    fn align(&mut self) {
+        self.bit = self.bit.div_ceil(8) * 8;
+    }
+
+    fn bytes_used(&self) -> usize {
+        self.bit.div_ceil(8)
+    }
+}
+
+#[inline]
+fn zigzag(e: i32) -> u32 {
+    ((e << 1) ^ (e >> 31)) as u32
+}
+
+#[inline]
+fn unzigzag(u: u32) -> i32 {
+    ((u >> 1) as i32) ^ -((u & 1) as i32)
+}
+
+#[inline]
+fn predict(h: &[i32; 3], p: u8) -> i32 {
+    // h[0] = x[n−1], h[1] = x[n−2], h[2] = x[n−3]
+    match p {
+        0 => 0,
+        1 => h[0],
+        2 => 2 * h[0] - h[1],
+        _ => 3 * h[0] - 3 * h[1] + h[2],
+    }
+}
+
+/// Bits to Rice-code `u` with parameter `k`.
+#[inline]
+fn rice_bits(u: u32, k: u8) -> u32 {
+    let q = u >> k;
+    if q < ESCAPE {
+        q + 1 + u32::from(k)
+    } else {
+        ESCAPE + ESCAPE_BITS
+    }
+}
+
+/// Bytes the raw encoding of `sets × channels` samples takes.
+pub fn raw_len(sets: usize, channels: usize) -> usize {
+    sets * channels * 2
+}
+
+/// Worst-case bytes of the Rice encoding (every channel verbatim plus its header byte).
+pub fn rice_max_len(sets: usize, channels: usize) -> usize {
+    channels * (1 + 2 * sets)
+}
+
+/// Encode samples (sample-major) in `enc` into `out`; returns the bytes written.
+pub fn encode(
+    samples: &[i16],
+    channels: usize,
+    enc: Encoding,
+    out: &mut [u8],
+) -> Result<usize, WireError> {
+    if channels == 0 || samples.len() % channels != 0 {
+        return Err(WireError::BadBlock);
+    }
+    match enc {
+        Encoding::Raw => {
+            let n = samples.len() * 2;
+            let dst = out.get_mut(..n).ok_or(WireError::BufferFull)?;
+            for (d, s) in dst.chunks_exact_mut(2).zip(samples) {
+                d.copy_from_slice(&s.to_le_bytes());
+            }
+            Ok(n)
+        }
+        Encoding::Rice => encode_rice(samples, channels, out),
+    }
+}
+
+/// Most sample sets per block the Rice encoder takes (it works on one channel at a time in a
+/// stack buffer of this size).
+pub const MAX_SETS: usize = 256;
+
+/// Residuals of the fixed predictors of orders 0–3 at `n` (FLAC's fixed predictors), from the
+/// channel's samples `x`; `n ≥ p` for order p.
+#[inline]
+fn residuals(x: &[i32], n: usize) -> [i32; 4] {
+    let at = |i: usize| x.get(i).copied().unwrap_or(0);
+    let (x0, x1, x2, x3) = (
+        at(n),
+        n.checked_sub(1).map_or(0, at),
+        n.checked_sub(2).map_or(0, at),
+        n.checked_sub(3).map_or(0, at),
+    );
+    [x0, x0 - x1, x0 - 2 * x1 + x2, x0 - 3 * x1 + 3 * x2 - x3]
+}
+
+fn encode_rice(samples: &[i16], channels: usize, out: &mut [u8]) -> Result<usize, WireError> {
+    let sets = samples.len() / channels;
+    if sets > MAX_SETS {
+        return Err(WireError::BadBlock);
+    }
+    let mut w = BitWriter::new(out);
+    let mut x = [0i32; MAX_SETS];
+    for c in 0..channels {
+        let x = &mut x[..sets];
+        for (n, v) in x.iter_mut().enumerate() {
+            *v = samples.get(n * channels + c).map_or(0, |&s| i32::from(s));
+        }
+        let x = &*x;
+        // The order: the least sum of |residual| (as FLAC chooses its fixed predictor) …
+        let mut sums = [0u64; 4];
+        for n in 3.min(sets)..sets {
+            let e = residuals(x, n);
+            for (s, r) in sums.iter_mut().zip(e) {
+                *s += u64::from(r.unsigned_abs());
+            }
+        }
+        let p = (0..4u8)
+            .filter(|&p| usize::from(p) <= sets)
+            .min_by_key(|&p| sums[usize::from(p)])
+            .unwrap_or(0);
+        let pu = usize::from(p);
+        // … then the Rice parameter: k ≈ log2(mean zig-zag residual), and its neighbours,
+        // costed exactly; verbatim if nothing beats 16 bits a sample.
+        let count = (sets - pu).max(1) as u64;
+        let mean = (2 * sums[pu]) / count;
+        let guess = if mean == 0 {
+            0
+        } else {
+            (63 - mean.leading_zeros()) as u8
+        };
+        let mut best: (u32, u8) = ((sets as u32) * 16, VERBATIM);
+        for k in guess.saturating_sub(1)..=(guess + 1).min(MAX_K) {
+            let mut bits = 16 * u32::from(p);
+            for n in pu..sets {
+                bits += rice_bits(zigzag(residuals(x, n)[pu]), k);
+            }
+            if bits < best.0 {
+                best = (bits, k);
+            }
+        }
+        let k = best.1;
+        w.align()?;
+        if k == VERBATIM {
+            w.byte(VERBATIM)?;
+            for &v in x {
+                w.bits(v as u32 & 0xFFFF, 16)?;
+            }
+            continue;
+        }
+        w.byte((p << 6) | k)?;
+        for &v in &x[..pu] {
+            w.bits(v as u32 & 0xFFFF, 16)?;
+        }
+        for n in pu..sets {
+            let u = zigzag(residuals(x, n)[pu]);
+            let q = u >> k;
+            if q < ESCAPE {
+                // q ones then a zero, then the k low bits
+                w.bits((1u32 << (q + 1)) - 2, q + 1)?;
+                w.bits(u, u32::from(k))?;
+            } else {
+                w.bits((1u32 << ESCAPE) - 1, ESCAPE)?;
+                w.bits(u, ESCAPE_BITS)?;
+            }
+        }
+    }
+    w.align()?;
+    Ok(w.pos)
+}
+
+/// Decode a payload of `sets × channels` samples in `enc` into `out` (sample-major). Every
+/// malformed input is an error, never a panic; the payload must be consumed exactly.
+pub fn decode(
+    data: &[u8],
+    sets: usize,
+    channels: usize,
+    enc: Encoding,
+    out: &mut [i16],
+) -> Result<(), WireError> {
+    let n = sets.checked_mul(channels).ok_or(WireError::BadBlock)?;
+    let out = out.get_mut(..n).ok_or(WireError::BufferFull)?;
+    match enc {
+        Encoding::Raw => {
+            if data.len() != n * 2 {
+                return Err(WireError::BadBlock);
+            }
+            for (o, b) in out.iter_mut().zip(data.chunks_exact(2)) {
+                *o = i16::from_le_bytes([b[0], b[1]]);
+            }
+            Ok(())
+        }
+        Encoding::Rice => {
+            let mut r = BitReader::new(data);
+            for c in 0..channels {
+                let h = r.byte()?;
+                let mut put = |i: usize, v: i32| -> Result<(), WireError> {
+                    let v = i16::try_from(v).map_err(|_| WireError::BadBlock)?;
+                    *out.get_mut(i * channels + c).ok_or(WireError::BadBlock)? = v;
+                    Ok(())
+                };
+                if h == VERBATIM {
+                    for i in 0..sets {
+                        put(i, i32::from(r.bits(16)? as u16 as i16))?;
+                    }
+                    r.align();
+                    continue;
+                }
+                let (p, k) = (h >> 6, h & 0x3F);
+                if k > MAX_K || usize::from(p) > sets {
+                    return Err(WireError::BadBlock);
+                }
+                let mut hist = [0i32; 3];
+                for i in 0..sets {
+                    let v = if i < usize::from(p) {
+                        i32::from(r.bits(16)? as u16 as i16)
+                    } else {
+                        let mut q = 0;
+                        while q < ESCAPE && r.bit()? == 1 {
+                            q += 1;
+                        }
+                        let u = if q == ESCAPE {
+                            r.bits(ESCAPE_BITS)?
+                        } else {
+                            (q << k) | r.bits(u32::from(k))?
+                        };
+                        predict(&hist, p)
+                            .checked_add(unzigzag(u))
+                            .ok_or(WireError::BadBlock)?
+                    };
+                    put(i, v)?;
+                    hist = [v, hist[0], hist[1]];
+                }
+                r.align();
+            }
+            if r.bytes_used() != data.len() {
+                return Err(WireError::BadBlock);
+            }
+            Ok(())
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+    use std::vec;
+    use std::vec::Vec;
+
+    fn round_trip(samples: &[i16], channels: usize, enc: Encoding) -> usize {
+        let mut buf = vec![
+            0u8;
+            rice_max_len(samples.len() / channels, channels)
+                .max(raw_len(samples.len() / channels, channels))
+                + 8
+        ];
+        let n = encode(samples, channels, enc, &mut buf).unwrap();
+        let mut back = vec![0i16; samples.len()];
+        decode(
+            &buf[..n],
+            samples.len() / channels,
+            channels,
+            enc,
+            &mut back,
+        )
+        .unwrap();
+        assert_eq!(back, samples);
+        n
+    }
+
+    #[test]
+    fn smooth_signals_compress() {
+        // A slow sine plus a ramp on 3 channels: order 2 predicts it almost exactly.
+        let mut s = vec![];
+        for i in 0..64 {
+            let t = i as f64 / 10_000.0;
+            s.push((3000.0 * (2.0 * 3.14159 * 20.0 * t).sin()) as i16);
+            s.push((100.0 + 5000.0 * t) as i16);
+            s.push(-20000);
+        }
+        let n = round_trip(&s, 3, Encoding::Rice);
+        assert!(n < raw_len(64, 3) / 4, "{n} bytes");
+        // The constant channel costs its header, one warm-up... at most a few bytes.
+        round_trip(&s, 3, Encoding::Raw);
+    }
+
+    #[test]
+    fn extremes_and_escapes() {
+        // Full-scale square waves: residuals of ±65535·k need the escape.
+        let s: Vec<i16> = (0..40)
+            .map(|i| if i % 2 == 0 { i16::MAX } else { i16::MIN })
+            .collect();
+        round_trip(&s, 1, Encoding::Rice);
+        round_trip(&s, 2, Encoding::Rice);
+        let s: Vec<i16> = (0..33)
+            .map(|i| if i % 7 == 0 { i16::MIN } else { 3 })
+            .collect();
+        round_trip(&s, 1, Encoding::Rice);
+        round_trip(&[5], 1, Encoding::Rice);
+        round_trip(&[1, 2], 2, Encoding::Rice);
+    }
+
+    #[test]
+    fn malformed_payloads_are_errors() {
+        let s: Vec<i16> = (0..60).map(|i| (i * 37 % 101) as i16).collect();
+        let mut buf = vec![0u8; 400];
+        let n = encode(&s, 3, Encoding::Rice, &mut buf).unwrap();
+        let mut out = vec![0i16; 60];
+        assert_eq!(
+            decode(&buf[..n - 1], 20, 3, Encoding::Rice, &mut out),
+            Err(WireError::Truncated)
+        );
+        let mut extra = buf[..n].to_vec();
+        extra.push(0);
+        assert_eq!(
+            decode(&extra, 20, 3, Encoding::Rice, &mut out),
+            Err(WireError::BadBlock)
+        );
+        assert!(decode(&buf[..n], 20, 3, Encoding::Raw, &mut out).is_err());
+        assert!(decode(&[0x3E], 1, 1, Encoding::Rice, &mut out).is_err()); // k = 62 > MAX_K
+        assert!(decode(&buf[..n], 200, 3, Encoding::Rice, &mut out).is_err()); // out too small
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(500))]
+        /// Any sample sequence, any block length and channel count: both encodings are exact.
+        #[test]
+        fn any_samples_round_trip(channels in 1usize..10, sets in 1usize..130, seed in any::<u64>(), mode in 0u8..4) {
+            let mut x = seed;
+            let mut next = || { x ^= x << 13; x ^= x >> 7; x ^= x << 17; x };
+            let mut s = Vec::with_capacity(channels * sets);
+            let mut walk = [0i32; 10];
+            for _ in 0..sets {
+                for c in 0..channels {
+                    let v = match mode {
+                        0 => next() as i16 as i32,                       // white, full range
+                        1 => { walk[c] = (walk[c] + (next() % 61) as i32 - 30).clamp(-32768, 32767); walk[c] } // random walk
+                        2 => ((next() % 9) as i32 - 4) + 1000 * c as i32, // noise about a level
+                        _ => if next() % 2 == 0 { 32767 } else { -32768 }, // rails
+                    };
+                    s.push(v as i16);
+                }
+            }
+            round_trip(&s, channels, Encoding::Raw);
+            round_trip(&s, channels, Encoding::Rice);
+        }
+
+        /// The decoder never panics on arbitrary bytes.
+        #[test]
+        fn decoder_survives_garbage(data in proptest::collection::vec(any::<u8>(), 0..300), sets in 0usize..70, channels in 1usize..10) {
+            let mut out = vec![0i16; sets * channels];
+            let _ = decode(&data, sets, channels, Encoding::Rice, &mut out);
+            let _ = decode(&data, sets, channels, Encoding::Raw, &mut out);
+        }
+    }
+}
