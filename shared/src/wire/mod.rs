@@ -44,6 +44,8 @@ pub struct Frame<'a> {
 }
 
 /// Frame content; the variant index is the frame type.
+// No heap to box the description into: a frame is decoded one at a time, on the stack.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub enum Body<'a> {
     /// 0: the stream's self-description.

@@ -165,7 +165,7 @@ pub fn encode(
     enc: Encoding,
     out: &mut [u8],
 ) -> Result<usize, WireError> {
-    if channels == 0 || samples.len() % channels != 0 {
+    if channels == 0 || !samples.len().is_multiple_of(channels) {
         return Err(WireError::BadBlock);
     }
     match enc {
@@ -380,7 +380,7 @@ mod tests {
         let mut s = vec![];
         for i in 0..64 {
             let t = i as f64 / 10_000.0;
-            s.push((3000.0 * (2.0 * 3.14159 * 20.0 * t).sin()) as i16);
+            s.push((3000.0 * (2.0 * core::f64::consts::PI * 20.0 * t).sin()) as i16);
             s.push((100.0 + 5000.0 * t) as i16);
             s.push(-20000);
         }
@@ -437,10 +437,10 @@ mod tests {
             let mut s = Vec::with_capacity(channels * sets);
             let mut walk = [0i32; 10];
             for _ in 0..sets {
-                for c in 0..channels {
+                for (c, w) in walk.iter_mut().enumerate().take(channels) {
                     let v = match mode {
                         0 => next() as i16 as i32,                       // white, full range
-                        1 => { walk[c] = (walk[c] + (next() % 61) as i32 - 30).clamp(-32768, 32767); walk[c] } // random walk
+                        1 => { *w = (*w + (next() % 61) as i32 - 30).clamp(-32768, 32767); *w } // random walk
                         2 => ((next() % 9) as i32 - 4) + 1000 * c as i32, // noise about a level
                         _ => if next() % 2 == 0 { 32767 } else { -32768 }, // rails
                     };
