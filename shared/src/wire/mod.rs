@@ -504,6 +504,32 @@ mod tests {
     }
 
     #[test]
+    fn the_specification_example() {
+        // docs/wire-format.md §6
+        let f = Frame {
+            version: 1,
+            seq: 5,
+            time_us: 300,
+            body: Body::Event(Event {
+                sample: 7,
+                kind: EventKind::Release,
+            }),
+        };
+        let mut raw = [0u8; 16];
+        let body = postcard::to_slice(&f, &mut raw).unwrap().to_vec();
+        assert_eq!(body, [0x01, 0x05, 0xAC, 0x02, 0x02, 0x07, 0x01]);
+        // CRC-32/ISO-HDLC's check value, then the frame as the spec builds it.
+        assert_eq!(CRC.checksum(b"123456789"), 0xCBF4_3926);
+        let mut with_crc = body.clone();
+        with_crc.extend_from_slice(&CRC.checksum(&body).to_le_bytes());
+        let mut enc = vec![0u8; 32];
+        let n = cobs::encode(&with_crc, &mut enc);
+        enc.truncate(n);
+        enc.push(0);
+        assert_eq!(wire(&f), enc);
+    }
+
+    #[test]
     fn the_largest_frame_fits() {
         let samples = vec![i16::MIN; 227 * 9]; // raw payload 4086 bytes
         let mut payload = vec![0u8; MAX_PAYLOAD];
