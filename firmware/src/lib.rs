@@ -1,26 +1,44 @@
 //! `freedrop-firmware` — the drop model's onboard software: samples the accelerometers and
-//! rate gyros on a hardware timer, packs the samples into frames and streams them over the
-//! serial radio link.
+//! rate gyros on a hardware timer, packs the samples into frames of the freedrop wire format
+//! (`shared::wire`, `docs/wire-format.md`) and streams them over the serial radio link; keeps a
+//! RAM record of the drop and replays it on command.
 //!
-//! `#![no_std]`, no heap. This foundation release holds only the sensor-frame conventions the
-//! sampling core will build on; the sampling core, the wire format and the board and QEMU
-//! builds arrive with issues #4 and #5.
+//! `#![no_std]`, no heap; hardware behind `embedded-hal` 1.0 (SPI sensors) and
+//! `embedded-hal-nb` (the serial link), so the same core runs on the board, under QEMU and in
+//! host tests.
+//!
+//! - [`telemetry`]: the sampling core — fixed-rate sampler, overrun detection, block packer,
+//!   frame scheduler, replay, uplink commands;
+//! - [`record`]: the RAM record of the drop;
+//! - [`link`]: whole-frame transmit queue and uplink receiver;
+//! - [`layout`]: channel tables (nine-channel tank, gyro-free six-accelerometer);
+//! - [`drivers`]: ADXL375 and AD7689; [`source`]: sample sources built from them.
+//!
+//! No panicking paths outside tests: the crate denies `unwrap`, `expect`, `panic!`, indexing
+//! and slicing (every access is `get`), and `scripts/test` runs clippy for the target with
+//! these lints.
 #![no_std]
 #![deny(unsafe_code)]
-
-use freedrop_shared::units::G0;
-
-/// Converts a body-measured acceleration in g (GAXMBBI…) to ft/s², the unit of the velocity
-/// derivatives (Eq. 19).
-#[inline]
-pub fn g_to_ft_s2(g: f32) -> f32 {
-    g * G0 as f32
-}
+#![warn(missing_docs)]
+#![cfg_attr(
+    not(test),
+    deny(
+        clippy::unwrap_used,
+        clippy::expect_used,
+        clippy::panic,
+        clippy::indexing_slicing,
+        clippy::unreachable,
+        clippy::todo,
+        clippy::unimplemented
+    )
+)]
 
 #[cfg(test)]
-mod tests {
-    #[test]
-    fn one_g() {
-        assert!((super::g_to_ft_s2(1.0) - 32.174).abs() < 1e-5);
-    }
-}
+extern crate std;
+
+pub mod drivers;
+pub mod layout;
+pub mod link;
+pub mod record;
+pub mod source;
+pub mod telemetry;

@@ -1,0 +1,188 @@
+//! The radio link: a transmit queue that holds whole frames only — a frame is queued entire or
+//! not at all, and once its first byte is out it is sent to the end — drained without blocking
+//! into an `embedded-hal-nb` serial port; and the uplink receiver, which cuts the incoming bytes
+//! at 0x00 and decodes commands (`shared::wire`).
+use embedded_hal_nb::serial::Write;
+use freedrop_shared::wire::{self, Body, Command};
+use heapless::Deque;
+
+/// Bytes of encoded frames waiting for the link.
+pub struct TxQueue<const N: usize> {
+    bytes: Deque<u8, N>,
+}
+
+impl<const N: usize> Default for TxQueue<N> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl<const N: usize> TxQueue<N> {
+    /// Empty.
+    pub const fn new() -> Self {
+        TxQueue {
+            bytes: Deque::new(),
+        }
+    }
+
+    /// Free bytes.
+    pub fn free(&self) -> usize {
+        N - self.bytes.len()
+    }
+
+    /// Bytes waiting.
+    pub fn len(&self) -> usize {
+        self.bytes.len()
+    }
+
+    /// Nothing waiting.
+    pub fn is_empty(&self) -> bool {
+        self.bytes.is_empty()
+    }
+
+    /// Queue a whole encoded frame, or refuse it (false) if it does not fit entirely.
+    pub fn push_frame(&mut self, frame: &[u8]) -> bool {
+        if frame.len() > self.free() {
+            return false;
+        }
+        for &b in frame {
+            // cannot fail: the space was checked
+            let _ = self.bytes.push_back(b);
+        }
+        true
+    }
+
+    /// Hand bytes to the port until it would block; returns how many went.
+    pub fn drain<W: Write<u8>>(&mut self, port: &mut W) -> usize {
+        let mut sent = 0;
+        while let Some(&b) = self.bytes.front() {
+            match port.write(b) {
+                Ok(()) => {
+                    self.bytes.pop_front();
+                    sent += 1;
+                }
+                // WouldBlock or a port error: try again on the next poll; nothing is lost.
+                Err(_) => break,
+            }
+        }
+        sent
+    }
+}
+
+/// The uplink receiver: bytes in, commands out.
+pub struct Uplink {
+    buf: heapless::Vec<u8, 64>,
+    overflow: bool,
+    /// Frames that failed to decode (CRC, COBS, not a command).
+    pub rejected: u32,
+}
+
+impl Default for Uplink {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Uplink {
+    /// Empty.
+    pub const fn new() -> Self {
+        Uplink {
+            buf: heapless::Vec::new(),
+            overflow: false,
+            rejected: 0,
+        }
+    }
+
+    /// Feed one received byte; a command when a valid frame ends with it.
+    pub fn push(&mut self, b: u8) -> Option<Command> {
+        if b != 0 {
+            if self.buf.push(b).is_err() {
+                self.overflow = true;
+            }
+            return None;
+        }
+        let result = if self.overflow || self.buf.is_empty() {
+            None
+        } else {
+            match wire::decode_frame(&mut self.buf) {
+                Ok(wire::Frame {
+                    body: Body::Command(c),
+                    ..
+                }) => Some(c),
+                _ => None,
+            }
+        };
+        if result.is_none() && (self.overflow || !self.buf.is_empty()) {
+            self.rejected = self.rejected.wrapping_add(1);
+        }
+        self.buf.clear();
+        self.overflow = false;
+        result
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    use embedded_hal_mock::eh1::serial::{Mock, Transaction};
+    use freedrop_shared::wire::{Frame, VERSION, encode_frame};
+
+    #[test]
+    fn whole_frames_only() {
+        let mut q: TxQueue<10> = TxQueue::new();
+        assert!(q.push_frame(&[1, 2, 3, 0]));
+        assert!(!q.push_frame(&[9; 7]), "does not fit: refused whole");
+        assert_eq!(q.len(), 4);
+        assert!(q.push_frame(&[5, 6, 0]));
+        let mut port = Mock::new(&[Transaction::write_many([1u8, 2, 3, 0, 5, 6, 0])]);
+        assert_eq!(q.drain(&mut port), 7);
+        assert!(q.is_empty());
+        port.done();
+    }
+
+    #[test]
+    fn a_busy_port_keeps_the_bytes() {
+        let mut q: TxQueue<8> = TxQueue::new();
+        q.push_frame(&[1, 2, 3]);
+        let mut port = Mock::new(&[
+            Transaction::write(1u8),
+            Transaction::write_error(2u8, nb::Error::WouldBlock),
+        ]);
+        assert_eq!(q.drain(&mut port), 1);
+        assert_eq!(q.len(), 2);
+        port.done();
+    }
+
+    #[test]
+    fn uplink_decodes_commands_and_rejects_garbage() {
+        let mut up = Uplink::new();
+        let mut buf = [0u8; 64];
+        let n = encode_frame(
+            &Frame {
+                version: VERSION,
+                seq: 1,
+                time_us: 0,
+                body: Body::Command(Command::Ping { token: 7 }),
+            },
+            &mut buf,
+        )
+        .unwrap();
+        // garbage first, then the frame
+        for &b in &[0x13u8, 0x37, 0x00] {
+            assert_eq!(up.push(b), None);
+        }
+        let mut got = None;
+        for &b in &buf[..n] {
+            got = got.or(up.push(b));
+        }
+        assert_eq!(got, Some(Command::Ping { token: 7 }));
+        assert_eq!(up.rejected, 1);
+        // an over-long frame is dropped, not half-used
+        for _ in 0..100 {
+            up.push(0x55);
+        }
+        assert_eq!(up.push(0), None);
+        assert_eq!(up.rejected, 2);
+    }
+}

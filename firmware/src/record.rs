@@ -1,0 +1,120 @@
+//! The RAM record of the drop: every sample set since arming, by index, in a ring of `R` sets
+//! (≥ 0.5 s at 10,000 sets/s: `R` = 5,120 holds 0.512 s), so that after the drop the ground can
+//! ask for whatever the link lost. Sets skipped by an overrun are marked missing.
+
+/// A ring of the last `R` sample sets of `C` channels.
+pub struct Record<const C: usize, const R: usize> {
+    data: [[i16; C]; R],
+    /// bit i of word i/32: slot i holds a set
+    valid: [u32; 160],
+    /// index of the next set to be written (one past the newest)
+    next: u32,
+}
+
+impl<const C: usize, const R: usize> Default for Record<C, R> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl<const C: usize, const R: usize> Record<C, R> {
+    const FITS: () = assert!(R <= 160 * 32 && R > 0, "Record holds at most 5,120 sets");
+
+    /// An empty record.
+    pub const fn new() -> Self {
+        let () = Self::FITS;
+        Record {
+            data: [[0; C]; R],
+            valid: [0; 160],
+            next: 0,
+        }
+    }
+
+    /// Forget everything; the next set written is index 0.
+    pub fn clear(&mut self) {
+        self.valid = [0; 160];
+        self.next = 0;
+    }
+
+    fn slot(index: u32) -> usize {
+        (index as usize) % R
+    }
+
+    fn set_valid(&mut self, slot: usize, v: bool) {
+        if let Some(w) = self.valid.get_mut(slot / 32) {
+            let bit = 1u32 << (slot % 32);
+            if v {
+                *w |= bit;
+            } else {
+                *w &= !bit;
+            }
+        }
+    }
+
+    fn is_valid(&self, slot: usize) -> bool {
+        self.valid
+            .get(slot / 32)
+            .is_some_and(|w| w & (1 << (slot % 32)) != 0)
+    }
+
+    /// Store set `index` (indices only go up; a jump marks the skipped ones missing).
+    pub fn push(&mut self, index: u32, set: &[i16; C]) {
+        let gap = index.wrapping_sub(self.next).min(R as u32);
+        for k in 0..gap {
+            self.set_valid(Self::slot(self.next.wrapping_add(k)), false);
+        }
+        let s = Self::slot(index);
+        if let Some(d) = self.data.get_mut(s) {
+            *d = *set;
+        }
+        self.set_valid(s, true);
+        self.next = index.wrapping_add(1);
+    }
+
+    /// Set `index`, if it is still held.
+    pub fn get(&self, index: u32) -> Option<&[i16; C]> {
+        let age = self.next.wrapping_sub(index);
+        if age == 0 || age > R as u32 {
+            return None;
+        }
+        let s = Self::slot(index);
+        if self.is_valid(s) {
+            self.data.get(s)
+        } else {
+            None
+        }
+    }
+
+    /// Index of the next set to be written.
+    pub fn next_index(&self) -> u32 {
+        self.next
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::boxed::Box;
+
+    #[test]
+    fn ring_keeps_the_last_r_sets() {
+        let mut r: Box<Record<2, 100>> = Box::new(Record::new());
+        for i in 0..250u32 {
+            r.push(i, &[i as i16, -(i as i16)]);
+        }
+        assert_eq!(r.get(249), Some(&[249, -249]));
+        assert_eq!(r.get(150), Some(&[150, -150]));
+        assert_eq!(r.get(149), None);
+        assert_eq!(r.get(250), None);
+        // an overrun skips 250..255
+        r.push(256, &[1, 1]);
+        assert_eq!(r.get(250), None);
+        assert_eq!(r.get(255), None);
+        assert_eq!(r.get(249), Some(&[249, -249]));
+        assert_eq!(r.get(256), Some(&[1, 1]));
+        // 156 shared 256's slot: gone
+        assert_eq!(r.get(156), None);
+        r.clear();
+        assert_eq!(r.get(256), None);
+    }
+}
