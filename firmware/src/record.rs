@@ -98,7 +98,7 @@ mod tests {
 
     #[test]
     fn ring_keeps_the_last_r_sets() {
-        let mut r: Box<Record<2, 100>> = Box::new(Record::new());
+        let mut r: Box<Record<2, 100>> = Box::default();
         for i in 0..250u32 {
             r.push(i, &[i as i16, -(i as i16)]);
         }

@@ -77,7 +77,9 @@ mod tests {
     #[test]
     fn config_word_bits() {
         // CFG=1, INCC=111, IN=011, BW=1, REF=110, SEQ=00, RB=1 → 0b1_111_011_1_110_00_1, << 2
-        assert_eq!(config_word(3), 0b1_111_011_1_110_00_1 << 2);
+        #[allow(clippy::unusual_byte_groupings)] // grouped by field, as the data sheet draws it
+        let want = 0b1_111_011_1_110_00_1 << 2;
+        assert_eq!(config_word(3), want);
     }
 
     #[test]
