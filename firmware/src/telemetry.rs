@@ -244,6 +244,9 @@ impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Telemetry<'r, S, C,
     }
 
     /// Sample-timer interrupt: take one sample set at `now_us` (the timer's time).
+    // Kept out of line: it is the interrupt handler's body, and instruction counts attribute
+    // to it (BENCHMARKS.md).
+    #[inline(never)]
     pub fn tick(&mut self, now_us: u64) {
         self.now_us = now_us;
         if !self.armed {
@@ -417,6 +420,7 @@ impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Telemetry<'r, S, C,
     }
 
     /// Main loop: pack, schedule and transmit. Never blocks.
+    #[inline(never)]
     pub fn poll<W: Write<u8>>(&mut self, now_us: u64, link: &mut W) {
         self.now_us = self.now_us.max(now_us);
         // 1. The self-description: at arming and then about every second.

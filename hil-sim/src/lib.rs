@@ -8,12 +8,16 @@
 //! - [`sim`]: a case's drop from release, with exact pivot release and the output rows.
 //! - [`summary`]: the ranges an instrument must cover (Concluding Remarks 1).
 //! - [`compare`]: two drops on a common time base (Section 3.2).
+//! - [`sensors`]: what each sensor reads (data rate, noise, quantisation, saturation).
+//! - [`budget`]: the link budget, with the firmware's sampling core linked in-process.
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
 
 pub mod aero;
+pub mod budget;
 pub mod compare;
 pub mod eom;
 pub mod geometry;
+pub mod sensors;
 pub mod sim;
 pub mod summary;

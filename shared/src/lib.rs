@@ -33,6 +33,17 @@ pub mod coefficients;
 pub mod kinematics;
 pub mod scaling;
 pub mod units;
+// The wire format runs in the firmware's sample path: no panicking constructs outside tests.
+#[cfg_attr(
+    not(test),
+    deny(
+        clippy::unwrap_used,
+        clippy::expect_used,
+        clippy::panic,
+        clippy::indexing_slicing,
+        clippy::unreachable
+    )
+)]
 pub mod wire;
 
 /// The float types the transfer math runs on (`f32` in the firmware, `f64` on the host).

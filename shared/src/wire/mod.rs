@@ -323,17 +323,19 @@ pub fn encode_frame(frame: &Frame<'_>, out: &mut [u8]) -> Result<usize, WireErro
 pub fn decode_frame(buf: &mut [u8]) -> Result<Frame<'_>, WireError> {
     let n = cobs::decode_in_place(buf).map_err(|_| WireError::Cobs)?;
     let raw = buf.get(..n).ok_or(WireError::Cobs)?;
-    if n < 5 {
+    // body ‖ CRC-32 (little-endian); the body is at least the version byte
+    let Some((&[c0, c1, c2, c3], body)) = raw.split_last_chunk::<4>().map(|(b, c)| (c, b)) else {
         return Err(WireError::Short);
-    }
-    let (body, crc) = raw.split_at(n - 4);
-    let want = u32::from_le_bytes([crc[0], crc[1], crc[2], crc[3]]);
-    if CRC.checksum(body) != want {
+    };
+    let Some(&version) = body.first() else {
+        return Err(WireError::Short);
+    };
+    if CRC.checksum(body) != u32::from_le_bytes([c0, c1, c2, c3]) {
         return Err(WireError::Crc);
     }
     // The version byte comes first; refuse other versions before trusting the layout.
-    if body[0] != VERSION {
-        return Err(WireError::Version(body[0]));
+    if version != VERSION {
+        return Err(WireError::Version(version));
     }
     let (frame, rest): (Frame<'_>, &[u8]) =
         postcard::take_from_bytes(body).map_err(|_| WireError::Malformed)?;

@@ -199,6 +199,12 @@ fn residuals(x: &[i32], n: usize) -> [i32; 4] {
     [x0, x0 - x1, x0 - 2 * x1 + x2, x0 - 3 * x1 + 3 * x2 - x3]
 }
 
+/// The order-`p` residual at `n`.
+#[inline]
+fn residual(x: &[i32], n: usize, p: usize) -> i32 {
+    residuals(x, n).get(p).copied().unwrap_or(0)
+}
+
 fn encode_rice(samples: &[i16], channels: usize, out: &mut [u8]) -> Result<usize, WireError> {
     let sets = samples.len() / channels;
     if sets > MAX_SETS {
@@ -207,7 +213,9 @@ fn encode_rice(samples: &[i16], channels: usize, out: &mut [u8]) -> Result<usize
     let mut w = BitWriter::new(out);
     let mut x = [0i32; MAX_SETS];
     for c in 0..channels {
-        let x = &mut x[..sets];
+        let Some(x) = x.get_mut(..sets) else {
+            return Err(WireError::BadBlock);
+        };
         for (n, v) in x.iter_mut().enumerate() {
             *v = samples.get(n * channels + c).map_or(0, |&s| i32::from(s));
         }
@@ -222,13 +230,13 @@ fn encode_rice(samples: &[i16], channels: usize, out: &mut [u8]) -> Result<usize
         }
         let p = (0..4u8)
             .filter(|&p| usize::from(p) <= sets)
-            .min_by_key(|&p| sums[usize::from(p)])
+            .min_by_key(|&p| sums.get(usize::from(p)).copied().unwrap_or(u64::MAX))
             .unwrap_or(0);
         let pu = usize::from(p);
         // … then the Rice parameter: k ≈ log2(mean zig-zag residual), and its neighbours,
         // costed exactly; verbatim if nothing beats 16 bits a sample.
         let count = (sets - pu).max(1) as u64;
-        let mean = (2 * sums[pu]) / count;
+        let mean = (2 * sums.get(pu).copied().unwrap_or(0)) / count;
         let guess = if mean == 0 {
             0
         } else {
@@ -238,7 +246,7 @@ fn encode_rice(samples: &[i16], channels: usize, out: &mut [u8]) -> Result<usize
         for k in guess.saturating_sub(1)..=(guess + 1).min(MAX_K) {
             let mut bits = 16 * u32::from(p);
             for n in pu..sets {
-                bits += rice_bits(zigzag(residuals(x, n)[pu]), k);
+                bits += rice_bits(zigzag(residual(x, n, pu)), k);
             }
             if bits < best.0 {
                 best = (bits, k);
@@ -254,11 +262,11 @@ fn encode_rice(samples: &[i16], channels: usize, out: &mut [u8]) -> Result<usize
             continue;
         }
         w.byte((p << 6) | k)?;
-        for &v in &x[..pu] {
+        for &v in x.iter().take(pu) {
             w.bits(v as u32 & 0xFFFF, 16)?;
         }
         for n in pu..sets {
-            let u = zigzag(residuals(x, n)[pu]);
+            let u = zigzag(residual(x, n, pu));
             let q = u >> k;
             if q < ESCAPE {
                 // q ones then a zero, then the k low bits
@@ -291,7 +299,9 @@ pub fn decode(
                 return Err(WireError::BadBlock);
             }
             for (o, b) in out.iter_mut().zip(data.chunks_exact(2)) {
-                *o = i16::from_le_bytes([b[0], b[1]]);
+                if let [lo, hi] = *b {
+                    *o = i16::from_le_bytes([lo, hi]);
+                }
             }
             Ok(())
         }

@@ -1,0 +1,178 @@
+//! The link budget: bytes on the wire per sample set for a simulated drop, with the firmware's
+//! own sampling core linked in-process — the simulator's truth at each sample instant, read
+//! through the sensor models, packed and framed exactly as the board does it.
+use crate::sensors::{ChannelModel, rng};
+use crate::sim::{SimError, Simulation};
+use freedrop_firmware::layout::{Layout, standard_9};
+use freedrop_firmware::record::Record;
+use freedrop_firmware::telemetry::{Config, Fault, SampleSource, Telemetry};
+use freedrop_ground::case::Case;
+use freedrop_shared::wire::Encoding;
+
+/// Counts fed to the firmware from a precomputed list.
+pub struct Feed {
+    sets: Vec<[i16; 9]>,
+    next: usize,
+}
+
+impl SampleSource<9> for Feed {
+    fn read(&mut self, out: &mut [i16; 9]) -> Result<(), Fault> {
+        if let Some(s) = self.sets.get(self.next) {
+            *out = *s;
+        }
+        self.next += 1;
+        Ok(())
+    }
+}
+
+/// The nine-channel layout for a case: the nose accelerometer at the nose tip.
+pub fn layout_for(case: &Case) -> Layout {
+    standard_9([case.store.xcg as f32, 0.0, -case.store.zcg as f32])
+}
+
+/// Truth at `rate_hz` sample instants over the case's duration, read through the sensor
+/// models of `layout`: one `[i16; 9]` per set. The trajectory is integrated at a step that
+/// divides the sample interval and is no coarser than the case's own.
+pub fn sensor_counts(
+    case: &Case,
+    layout: &Layout,
+    rate_hz: f64,
+    seed: u64,
+) -> Result<Vec<[i16; 9]>, SimError> {
+    let mut sim = Simulation::new(case)?;
+    let interval = 1.0 / rate_hz;
+    let k = (interval / case.simulation.dt).ceil().max(1.0);
+    sim.dt = interval / k;
+    let steps_per_sample = k as u64;
+    let n = (case.simulation.duration * rate_hz).floor() as u64;
+    let mut models: Vec<ChannelModel> = layout
+        .iter()
+        .map(|c| ChannelModel::new(c, rate_hz))
+        .collect();
+    let mut r = rng(seed);
+    let mut out = Vec::with_capacity(n as usize);
+    for i in 0..n {
+        if i > 0 {
+            for _ in 0..steps_per_sample {
+                sim.step();
+            }
+        }
+        let x = sim.sample();
+        let truth = |name: &str| -> f64 {
+            match name {
+                "GAXMBBI" => x.ga_cg.x,
+                "GAYMBBI" => x.ga_cg.y,
+                "GAZMBBI" => x.ga_cg.z,
+                "PBBI" => x.state.w.x,
+                "QBBI" => x.state.w.y,
+                "RBBI" => x.state.w.z,
+                "GAXMBNI" => x.ga_points.first().map_or(0.0, |g| g.x),
+                "GAYMBNI" => x.ga_points.first().map_or(0.0, |g| g.y),
+                "GAZMBNI" => x.ga_points.first().map_or(0.0, |g| g.z),
+                _ => 0.0,
+            }
+        };
+        let mut set = [0i16; 9];
+        for ((s, ch), m) in set.iter_mut().zip(layout.iter()).zip(models.iter_mut()) {
+            *s = m.read(i as f64 * interval, truth(ch.name), &mut r);
+        }
+        out.push(set);
+    }
+    Ok(out)
+}
+
+/// An unthrottled serial port that counts bytes.
+#[derive(Default)]
+pub struct CountingLink {
+    /// Bytes written.
+    pub bytes: Vec<u8>,
+}
+
+impl embedded_hal_nb::serial::ErrorType for CountingLink {
+    type Error = core::convert::Infallible;
+}
+
+impl embedded_hal_nb::serial::Write<u8> for CountingLink {
+    fn write(&mut self, b: u8) -> nb::Result<(), Self::Error> {
+        self.bytes.push(b);
+        Ok(())
+    }
+    fn flush(&mut self) -> nb::Result<(), Self::Error> {
+        Ok(())
+    }
+}
+
+/// One link-budget figure.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Budget {
+    /// Sample sets per second.
+    pub rate_hz: f64,
+    /// Encoding.
+    pub encoding: Encoding,
+    /// Sample sets sent.
+    pub sets: usize,
+    /// Bytes on the wire, framing, CRC, descriptions and events included.
+    pub bytes: usize,
+}
+
+impl Budget {
+    /// Bytes per sample set.
+    pub fn bytes_per_set(&self) -> f64 {
+        self.bytes as f64 / self.sets as f64
+    }
+    /// Bytes per second at this rate.
+    pub fn bytes_per_second(&self) -> f64 {
+        self.bytes_per_set() * self.rate_hz
+    }
+}
+
+/// Run the firmware core over `counts` and measure what it puts on the wire.
+pub fn measure(
+    counts: Vec<[i16; 9]>,
+    layout: Layout,
+    rate_hz: f64,
+    encoding: Encoding,
+    block_len: u16,
+) -> Budget {
+    let sets = counts.len();
+    let mut record: Box<Record<9, 5120>> = Box::default();
+    let cfg = Config {
+        model_id: "TANK600",
+        sample_rate_hz: rate_hz as u32,
+        block_len,
+        encoding,
+        description_every_us: 1_000_000,
+        housekeeping_every_us: 1_000_000,
+    };
+    let mut t = Telemetry::new(
+        Feed {
+            sets: counts,
+            next: 0,
+        },
+        layout,
+        cfg,
+        &mut record,
+    );
+    let mut link = CountingLink::default();
+    t.arm(0);
+    let dt_us = 1e6 / rate_hz;
+    for i in 0..sets {
+        let now = (i as f64 * dt_us).round() as u64;
+        t.tick(now);
+        t.poll(now, &mut link);
+    }
+    t.disarm();
+    let end = (sets as f64 * dt_us) as u64;
+    for k in 0..10_000u64 {
+        if t.tx_pending() == 0 {
+            break;
+        }
+        t.poll(end + k, &mut link);
+    }
+    Budget {
+        rate_hz,
+        encoding,
+        sets,
+        bytes: link.bytes.len(),
+    }
+}
