@@ -556,6 +556,34 @@ mod tests {
     }
 
     proptest! {
+        /// Any sample sequence → sample frame on the wire → decoder: identical counts, both
+        /// encodings, any block length and channel count.
+        #[test]
+        fn sample_frames_round_trip(channels in 1usize..=16, sets in 1usize..=128, seed in any::<u64>(),
+                                    rice in any::<bool>(), first in any::<u32>(), sat in any::<u32>()) {
+            let mut x = seed | 1;
+            let samples: Vec<i16> = (0..channels * sets)
+                .map(|i| { x ^= x << 13; x ^= x >> 7; x ^= x << 17; if seed % 3 == 0 { x as i16 } else { ((i as i64 * 37) % 500) as i16 + (x % 5) as i16 } })
+                .collect();
+            let enc = if rice { Encoding::Rice } else { Encoding::Raw };
+            let mut payload = vec![0u8; MAX_PAYLOAD];
+            let n = samples::encode(&samples, channels, enc, &mut payload).unwrap();
+            let f = Frame {
+                version: VERSION,
+                seq: seed as u32,
+                time_us: seed,
+                body: Body::Samples(SampleBlock { first_sample: first, sets: sets as u16, channels: channels as u8, encoding: enc, saturated: sat, unsent: 0, replay: rice, data: &payload[..n] }),
+            };
+            let mut w = wire(&f);
+            let len = w.len() - 1;
+            let back = decode_frame(&mut w[..len]).unwrap();
+            prop_assert_eq!(&back, &f);
+            let Body::Samples(b) = back.body else { panic!("a sample frame") };
+            let mut out = vec![0i16; channels * sets];
+            b.decode(&mut out).unwrap();
+            prop_assert_eq!(out, samples);
+        }
+
         #[test]
         fn decoder_never_panics(mut data in proptest::collection::vec(any::<u8>(), 0..600)) {
             let _ = decode_frame(&mut data);
