@@ -27,6 +27,18 @@ enum Command {
     /// Scale a store between full scale and model scale (Appendix A); print its properties the
     /// way Table 1 lists them, or check the printed Table 1.
     Scale(ScaleArgs),
+    /// Decode a capture (file, - for stdin, or tcp://HOST:PORT) into telemetry.csv,
+    /// events.csv and link.json, in engineering units from the stream's self-description.
+    Decode(DecodeArgs),
+}
+
+#[derive(Args)]
+struct DecodeArgs {
+    /// The capture: a file, `-` for standard input, or tcp://HOST:PORT.
+    source: String,
+    /// Output directory.
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -294,10 +306,64 @@ fn check_table1(format: Format, all: bool) -> Result<String, Failure> {
     }
 }
 
+fn run_decode(a: DecodeArgs) -> Result<String, Failure> {
+    use freedrop_ground::decode::{DecodeError, decode_to_dir};
+    let (d, asm) = decode_to_dir(&a.source, &a.out).map_err(|e| Failure {
+        usage: matches!(
+            e,
+            DecodeError::NotACapture { .. } | DecodeError::Read { .. }
+        ),
+        message: e.to_string(),
+    })?;
+    let s = &d.stats;
+    let sets: usize = asm.segments.iter().map(|g| g.sets.len()).sum();
+    let missing: u64 = asm
+        .segments
+        .iter()
+        .flat_map(|g| g.gaps())
+        .map(|g| g.count)
+        .sum();
+    let mut text = format!(
+        "{}: {} bytes, {} good frames, {} rejected ({} bytes skipped, {} recovered); {} segment(s), {} sample sets, {} missing; {} frames lost in {} sequence gap(s); {} duplicates merged\n",
+        a.source,
+        s.bytes,
+        s.frames_good,
+        s.frames_bad,
+        s.bytes_skipped,
+        s.frames_recovered,
+        asm.segments.len(),
+        sets,
+        missing,
+        asm.seq_gaps
+            .iter()
+            .map(|g| u64::from(g.missing))
+            .sum::<u64>(),
+        asm.seq_gaps.len(),
+        asm.segments.iter().map(|g| g.duplicates).sum::<u64>(),
+    );
+    text.push_str(&format!("wrote {}\n", a.out.display()));
+    if s.rejected.contains_key("trailing_partial") {
+        return Err(Failure {
+            usage: false,
+            message: format!(
+                "{}: the capture ends inside a frame at byte offset {} (a truncated capture); outputs in {} are marked incomplete in link.json",
+                a.source,
+                s.bytes,
+                a.out.display()
+            ),
+        });
+    }
+    Ok(text)
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Scale(a) => run_scale(a),
+        Command::Decode(a) => run_decode(a).map(|t| {
+            eprint!("{t}");
+            String::new()
+        }),
     };
     match result {
         Ok(text) => {
