@@ -210,10 +210,14 @@ impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Telemetry<'r, S, C,
         self.event(now_us, EventKind::Armed);
     }
 
-    /// Stop sampling (the record is kept for replays).
+    /// Stop sampling (the record is kept for replays); a Disarmed event tells the ground how
+    /// many sets were taken.
     pub fn disarm(&mut self) {
-        self.finish_block();
-        self.armed = false;
+        if self.armed {
+            self.finish_block();
+            self.armed = false;
+            self.event(self.now_us, EventKind::Disarmed);
+        }
     }
 
     /// The store released (burn-bolt or breakwire input): the t = 0 marker.

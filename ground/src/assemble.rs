@@ -27,6 +27,9 @@ pub struct Segment {
     pub unsent_reported: u32,
     /// Whether the segment is its epoch's first, so its sets count from index 0.
     pub starts_at_arm: bool,
+    /// Sets the firmware took in this segment's epoch, from its Disarmed event (for the last
+    /// segment of the epoch): sets up to there that never arrived are a gap too.
+    pub ends_at: Option<u64>,
     last_index: Option<u64>,
 }
 
@@ -134,6 +137,7 @@ impl Assembly {
             replayed_sets: 0,
             unsent_reported: 0,
             starts_at_arm,
+            ends_at: None,
             last_index: None,
         });
         self.current = Some(self.segments.len() - 1);
@@ -250,6 +254,12 @@ impl Assembly {
                     offset: g.offset,
                     kind: *kind,
                 };
+                if *kind == EventKind::Disarmed
+                    && let Some(i) = seg
+                    && let Some(s) = self.segments.get_mut(i)
+                {
+                    s.ends_at = Some(sample);
+                }
                 // a replay re-sends events: keep one of each
                 if !self
                     .events
@@ -284,7 +294,7 @@ pub struct SampleGap {
 
 impl Segment {
     /// Missing index ranges between the segment's start (0 if it began at arming, else its
-    /// first set) and its last set.
+    /// first set) and its last set — or the end the Disarmed event gave.
     pub fn gaps(&self) -> Vec<SampleGap> {
         let mut out = vec![];
         let mut expect = if self.starts_at_arm {
@@ -303,6 +313,15 @@ impl Segment {
                 });
             }
             expect = Some(k + 1);
+        }
+        if let (Some(e), Some(end)) = (expect, self.ends_at)
+            && end > e
+        {
+            out.push(SampleGap {
+                from: e,
+                to: end - 1,
+                count: end - e,
+            });
         }
         out
     }

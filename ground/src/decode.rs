@@ -344,6 +344,7 @@ pub fn write_outputs(
 pub fn event_text(k: &EventKind) -> (&'static str, String) {
     match *k {
         EventKind::Armed => ("ARMED", String::new()),
+        EventKind::Disarmed => ("DISARMED", String::new()),
         EventKind::Release => ("RELEASE", String::new()),
         EventKind::SensorFault { channel, code } => {
             ("SENSOR_FAULT", format!("channel {channel} code {code}"))

@@ -188,21 +188,38 @@ fn check(name: &str, dmg: &Damage, frames: &[(usize, usize)], by_seq: &BTreeMap<
         .map(|r| r.1)
         .max()
         .unwrap();
-    // (sets after the last received one are not a gap the decoder can see)
+    // Sets after the last received one are a gap the decoder can see only if the Disarmed
+    // event (which says how many sets were taken) got through.
+    let disarmed_seen = decoded.iter().any(|g| {
+        matches!(
+            g.content,
+            Content::Event {
+                kind: freedrop_shared::wire::EventKind::Disarmed,
+                ..
+            }
+        )
+    });
     let received_max = a
         .segments
         .iter()
         .flat_map(|s| s.sets.keys().copied())
         .max()
         .unwrap_or(0);
-    missing.retain(|&k| k <= received_max);
+    if !disarmed_seen {
+        missing.retain(|&k| k <= received_max);
+    }
     let reported: BTreeSet<u64> = a
         .segments
         .iter()
         .flat_map(|s| s.gaps())
         .flat_map(|g| g.from..=g.to)
         .collect();
-    assert_eq!(reported, missing, "{name}: sample gaps");
+    assert!(
+        reported == missing,
+        "{name}: sample gaps differ: reported only {:?}, expected only {:?}",
+        reported.difference(&missing).take(5).collect::<Vec<_>>(),
+        missing.difference(&reported).take(5).collect::<Vec<_>>()
+    );
     assert!(last_sample > 4000);
     // … and the frame sequence gaps exactly the touched frames between received ones.
     let lost_seqs: u64 = a.seq_gaps.iter().map(|g| u64::from(g.missing)).sum();
@@ -260,4 +277,27 @@ fn a_5_ms_burst_of_garbage_at_release() {
         let d = damage(&bytes, &frames, seed, 0.0, 0, 0, Some((at, 461)));
         check(&format!("burst at {at}"), &d, &frames, &by_seq);
     }
+}
+
+#[test]
+fn the_clean_capture_has_no_gaps() {
+    let (bytes, _, by_seq) = clean();
+    let (_, a) = decode_bytes(&bytes);
+    assert_eq!(a.segments.len(), 1);
+    assert_eq!(
+        a.segments[0].sets.len(),
+        4400,
+        "{:?}",
+        by_seq
+            .values()
+            .rev()
+            .take(3)
+            .map(|g| (g.seq, sample_range(g)))
+            .collect::<Vec<_>>()
+    );
+    assert!(
+        a.segments[0].gaps().is_empty(),
+        "{:?}",
+        a.segments[0].gaps()
+    );
 }

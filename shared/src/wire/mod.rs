@@ -235,6 +235,8 @@ pub enum EventKind {
         /// Sample sets no longer in the record.
         missing: u32,
     },
+    /// Sampling stopped; `sample` is the number of sets taken since arming.
+    Disarmed,
 }
 
 /// Uplink commands.
@@ -590,7 +592,7 @@ mod tests {
         }
 
         #[test]
-        fn events_and_commands_round_trip(seq in any::<u32>(), t in any::<u64>(), sample in any::<u32>(), a in any::<u32>(), b in any::<u32>(), which in 0u8..8) {
+        fn events_and_commands_round_trip(seq in any::<u32>(), t in any::<u64>(), sample in any::<u32>(), a in any::<u32>(), b in any::<u32>(), which in 0u8..9) {
             let kind = match which {
                 0 => EventKind::Armed,
                 1 => EventKind::Release,
@@ -599,6 +601,7 @@ mod tests {
                 4 => EventKind::Housekeeping { battery_mv: a as u16, temperature_cdeg: b as i16 },
                 5 => EventKind::RateChanged { hz: a },
                 6 => EventKind::Pong { token: a },
+                7 => EventKind::Disarmed,
                 _ => EventKind::ReplayDone { from: a, count: b, missing: a ^ b },
             };
             for body in [Body::Event(Event { sample, kind }), Body::Command(Command::Replay { from: a, count: b }), Body::Command(Command::SetRate { hz: a })] {

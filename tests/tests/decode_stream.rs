@@ -1,0 +1,233 @@
+//! Stream-level behaviour of the ground decoder: replays merged by sample index, sequence
+//! wrap-around, a firmware restart mid-capture, a capture that begins mid-frame, a second
+//! sample rate in one capture — on captures made by the firmware core.
+use freedrop_firmware::layout::standard_9;
+use freedrop_firmware::record::Record;
+use freedrop_firmware::telemetry::{Config, Fault, SampleSource, Telemetry};
+use freedrop_ground::decode::{decode_bytes, write_outputs};
+use freedrop_hil::budget::CountingLink;
+use freedrop_shared::wire::{self, Body, Command, Encoding, Frame, VERSION};
+
+/// Ramps with a little noise (so Rice has something to do).
+struct Ramp(u32);
+impl SampleSource<9> for Ramp {
+    fn read(&mut self, out: &mut [i16; 9]) -> Result<(), Fault> {
+        for (c, o) in out.iter_mut().enumerate() {
+            let mut x = u64::from(self.0) * 2654435761 + c as u64;
+            x ^= x >> 13;
+            x = x.wrapping_mul(0x9E3779B97F4A7C15);
+            *o = ((self.0 as i32 * (c as i32 + 1)) % 20000 + (x >> 60) as i32 * 40) as i16;
+        }
+        self.0 += 1;
+        Ok(())
+    }
+}
+
+fn cfg(rate: u32) -> Config {
+    Config {
+        model_id: "T",
+        sample_rate_hz: rate,
+        block_len: 25,
+        encoding: Encoding::Rice,
+        description_every_us: 1_000_000,
+        housekeeping_every_us: 1_000_000,
+    }
+}
+
+fn command(t: &mut Telemetry<'_, Ramp, 9, 5120>, c: Command) {
+    let mut buf = [0u8; 64];
+    let n = wire::encode_frame(
+        &Frame {
+            version: VERSION,
+            seq: 0,
+            time_us: 0,
+            body: Body::Command(c),
+        },
+        &mut buf,
+    )
+    .unwrap();
+    buf[..n].iter().for_each(|&b| t.receive(b));
+}
+
+/// `sets` sets at `rate`; a rate change after `change` sets if given.
+fn stream(sets: u32, rate: u32, change: Option<(u32, u32)>) -> Vec<u8> {
+    let mut record: Box<Record<9, 5120>> = Box::default();
+    let mut t = Telemetry::new(Ramp(0), standard_9([1.0, 0.0, 0.0]), cfg(rate), &mut record);
+    let mut link = CountingLink::default();
+    t.arm(0);
+    let mut now = 0u64;
+    for i in 0..sets {
+        if let Some((at, hz)) = change
+            && i == at
+        {
+            command(&mut t, Command::SetRate { hz });
+        }
+        if i == 10 {
+            t.release(now);
+        }
+        t.tick(now);
+        t.poll(now, &mut link);
+        now += 1_000_000 / u64::from(t.config().sample_rate_hz);
+    }
+    t.disarm();
+    for k in 0..100 {
+        t.poll(now + k, &mut link);
+    }
+    link.bytes
+}
+
+#[test]
+fn a_capture_that_begins_mid_frame() {
+    // 1.25 s: the second self-description, 1 s in, makes the sets before it usable
+    let s = stream(2500, 2000, None);
+    let (full, a) = decode_bytes(&s);
+    assert_eq!(full.stats.frames_bad, 0);
+    let n_full = a.segments[0].sets.len();
+    // cut inside the first sample block (sets 0..25), after the description and Armed event
+    let mut off = 0;
+    let mut start = 0;
+    for piece in s.split(|&b| b == 0) {
+        let mut buf = piece.to_vec();
+        if matches!(
+            wire::decode_frame(&mut buf).map(|f| f.body),
+            Ok(Body::Samples(_))
+        ) {
+            start = off + 5;
+            break;
+        }
+        off += piece.len() + 1;
+    }
+    assert!(start > 0);
+    let (d, b) = decode_bytes(&s[start..]);
+    assert_eq!(d.stats.rejected.get("leading_partial"), Some(&1));
+    assert_eq!(d.stats.frames_bad, 1);
+    // everything after the first delimiter decodes; the lost head shows as a gap from 0
+    assert_eq!(b.segments[0].sets.len(), n_full - 25);
+    let g = &b.segments[0].gaps()[0];
+    assert_eq!((g.from, g.to), (0, 24));
+}
+
+#[test]
+fn a_firmware_restart_mid_capture_starts_a_new_segment() {
+    let mut s = stream(300, 2000, None);
+    s.extend(stream(200, 2000, None));
+    let (d, a) = decode_bytes(&s);
+    assert_eq!(d.stats.frames_bad, 0);
+    assert_eq!(a.segments.len(), 2);
+    assert_eq!(a.segments[0].sets.len(), 300);
+    assert_eq!(a.segments[1].sets.len(), 200);
+    assert!(
+        a.segments
+            .iter()
+            .all(|g| g.gaps().is_empty() && g.duplicates == 0)
+    );
+    assert!(a.restarts >= 1);
+    assert!(a.seq_gaps.is_empty(), "a restart is not a gap");
+}
+
+#[test]
+fn a_second_sample_rate_goes_to_its_own_file() {
+    let s = stream(600, 2000, Some((300, 5000)));
+    let (d, a) = decode_bytes(&s);
+    assert_eq!(a.segments.len(), 2);
+    assert_eq!(a.segments[0].description.sample_rate_hz, 2000);
+    assert_eq!(a.segments[1].description.sample_rate_hz, 5000);
+    assert_eq!(a.segments[0].sets.len() + a.segments[1].sets.len(), 600);
+    let dir = tempfile::tempdir().unwrap();
+    write_outputs(dir.path(), "mem", &d, &a).unwrap();
+    assert!(
+        dir.path().join("telemetry.csv").exists() && dir.path().join("telemetry-2.csv").exists()
+    );
+    let t2 = std::fs::read_to_string(dir.path().join("telemetry-2.csv")).unwrap();
+    assert_eq!(t2.lines().count(), 301);
+    // TIME runs on from the release (set 10 at 2,000/s) by the firmware timer
+    let first: f64 = t2
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!((first - (300.0 - 10.0) / 2000.0).abs() < 1e-3, "{first}");
+}
+
+#[test]
+fn sequence_numbers_wrap_without_a_gap() {
+    // Re-number a stream's frames to start near 2^32 and re-encode them.
+    let s = stream(200, 2000, None);
+    let mut out = vec![];
+    for (k, piece) in s.split(|&b| b == 0).filter(|p| !p.is_empty()).enumerate() {
+        let mut buf = piece.to_vec();
+        let mut f = wire::decode_frame(&mut buf).unwrap();
+        f.seq = (u32::MAX - 3).wrapping_add(k as u32);
+        let mut enc = vec![0u8; wire::MAX_FRAME];
+        let n = wire::encode_frame(&f, &mut enc).unwrap();
+        out.extend_from_slice(&enc[..n]);
+    }
+    let (d, a) = decode_bytes(&out);
+    assert_eq!(d.stats.frames_bad, 0);
+    assert!(a.seq_gaps.is_empty() && a.restarts == 0);
+    assert_eq!(a.segments[0].sets.len(), 200);
+}
+
+#[test]
+fn replayed_frames_merge_with_live_ones() {
+    // A throttled link drops frames; the replay re-sends them; one capture holds both.
+    let mut record: Box<Record<9, 5120>> = Box::default();
+    let mut t = Telemetry::new(Ramp(0), standard_9([1.0, 0.0, 0.0]), cfg(2000), &mut record);
+    struct Slow(Vec<u8>, usize);
+    impl embedded_hal_nb::serial::ErrorType for Slow {
+        type Error = core::convert::Infallible;
+    }
+    impl embedded_hal_nb::serial::Write<u8> for Slow {
+        fn write(&mut self, b: u8) -> nb::Result<(), Self::Error> {
+            if self.1 == 0 {
+                return Err(nb::Error::WouldBlock);
+            }
+            self.1 -= 1;
+            self.0.push(b);
+            Ok(())
+        }
+        fn flush(&mut self) -> nb::Result<(), Self::Error> {
+            Ok(())
+        }
+    }
+    let mut link = Slow(vec![], 0);
+    t.arm(0);
+    for i in 0..2000u64 {
+        t.tick(i * 500);
+        link.1 = 1;
+        t.poll(i * 500, &mut link);
+    }
+    t.disarm();
+    while t.tx_pending() > 0 {
+        link.1 = 1000;
+        t.poll(1_000_000, &mut link);
+    }
+    let (_, live) = decode_bytes(&link.0);
+    let gaps = live.segments[0].gaps();
+    assert!(!gaps.is_empty());
+    for g in &gaps {
+        command(
+            &mut t,
+            Command::Replay {
+                from: g.from as u32,
+                count: g.count as u32,
+            },
+        );
+        for _ in 0..60 {
+            link.1 = 100_000;
+            t.poll(2_000_000, &mut link);
+        }
+    }
+    let (d, a) = decode_bytes(&link.0);
+    assert_eq!(d.stats.frames_bad, 0);
+    let seg = &a.segments[0];
+    assert_eq!(seg.sets.len(), 2000);
+    assert!(seg.gaps().is_empty());
+    assert_eq!(seg.conflicts, 0);
+    assert!(seg.replayed_sets > 0);
+    assert_eq!(seg.replayed_sets, gaps.iter().map(|g| g.count).sum::<u64>());
+}
