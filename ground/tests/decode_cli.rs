@@ -1,0 +1,303 @@
+//! `freedrop decode` as a user runs it, on a capture built frame by frame with
+//! `shared::wire`: the outputs, stdin and TCP sources, and bad input (not a capture, a
+//! truncated capture, an unknown version, an unreadable file).
+use freedrop_shared::wire::{
+    self, Axis, Body, Channel, Description, Encoding, Event, EventKind, FirmwareVersion, Frame,
+    SampleBlock, SensorKind, VERSION,
+};
+use std::io::Write;
+use std::process::{Command, Output, Stdio};
+
+fn freedrop(args: &[&str], stdin: Option<&[u8]>) -> Output {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_freedrop"));
+    c.args(args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .stdin(if stdin.is_some() {
+            Stdio::piped()
+        } else {
+            Stdio::null()
+        });
+    let mut child = c.spawn().unwrap();
+    if let Some(data) = stdin {
+        child.stdin.take().unwrap().write_all(data).unwrap();
+    }
+    child.wait_with_output().unwrap()
+}
+
+fn frame(seq: u32, time_us: u64, body: Body<'_>) -> Vec<u8> {
+    let mut buf = vec![0u8; wire::MAX_FRAME];
+    let n = wire::encode_frame(
+        &Frame {
+            version: VERSION,
+            seq,
+            time_us,
+            body,
+        },
+        &mut buf,
+    )
+    .unwrap();
+    buf.truncate(n);
+    buf
+}
+
+/// Two channels (QBBI, GAZMBNI) at 1,000 sets/s: description, armed, 10 blocks of 10 sets
+/// (QBBI counts = set index, GAZMBNI = −index), release at set 30.
+fn capture() -> Vec<u8> {
+    let mut channels = heapless::Vec::new();
+    let ch = |name, kind, axis, scale, saturation| Channel {
+        name,
+        part: "TEST",
+        kind,
+        axis,
+        location: [0.5, 0.0, 0.0],
+        range: 100.0,
+        scale,
+        offset: 0.0,
+        saturation,
+    };
+    channels
+        .push(ch("QBBI", SensorKind::RateGyro, Axis::Y, 0.5, 200))
+        .unwrap();
+    channels
+        .push(ch("GAZMBNI", SensorKind::Accelerometer, Axis::Z, 0.25, 50))
+        .unwrap();
+    let d = Description {
+        firmware: FirmwareVersion {
+            major: 1,
+            minor: 2,
+            patch: 3,
+        },
+        model_id: "M",
+        sample_rate_hz: 1000,
+        block_len: 10,
+        encoding: Encoding::Rice,
+        channels,
+    };
+    let mut out = frame(0, 0, Body::Description(d));
+    out.extend(frame(
+        1,
+        0,
+        Body::Event(Event {
+            sample: 0,
+            kind: EventKind::Armed,
+        }),
+    ));
+    let mut seq = 2;
+    for b in 0..10u32 {
+        if b == 3 {
+            out.extend(frame(
+                seq,
+                30_000,
+                Body::Event(Event {
+                    sample: 30,
+                    kind: EventKind::Release,
+                }),
+            ));
+            seq += 1;
+        }
+        let samples: Vec<i16> = (0..10)
+            .flat_map(|i| {
+                let k = (b * 10 + i) as i16;
+                [k, -k]
+            })
+            .collect();
+        let mut payload = vec![0u8; 256];
+        let n = wire::samples::encode(&samples, 2, Encoding::Rice, &mut payload).unwrap();
+        out.extend(frame(
+            seq,
+            u64::from(b) * 10_000,
+            Body::Samples(SampleBlock {
+                first_sample: b * 10,
+                sets: 10,
+                channels: 2,
+                encoding: Encoding::Rice,
+                saturated: 0,
+                unsent: 0,
+                replay: false,
+                data: &payload[..n],
+            }),
+        ));
+        seq += 1;
+    }
+    out
+}
+
+#[test]
+fn decodes_into_engineering_units() {
+    let dir = tempfile::tempdir().unwrap();
+    let cap = dir.path().join("cap.bin");
+    std::fs::write(&cap, capture()).unwrap();
+    let out = dir.path().join("out");
+    let o = freedrop(
+        &[
+            "decode",
+            cap.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        None,
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let t = std::fs::read_to_string(out.join("telemetry.csv")).unwrap();
+    let lines: Vec<&str> = t.lines().collect();
+    assert_eq!(lines[0], "TIME,SAMPLE,QBBI,GAZMBNI,QBBI_SAT,GAZMBNI_SAT");
+    assert_eq!(lines.len(), 101);
+    // set 40: TIME = (40 − 30)/1000 s; QBBI 40 counts × 0.5; GAZMBNI −40 × 0.25
+    assert_eq!(lines[41], "0.0100000,40,20,-10,0,0");
+    // saturation: |−50| ≥ 50 on GAZMBNI from set 50
+    assert!(lines[51].ends_with(",0,1"), "{}", lines[51]);
+    assert!(lines[1].starts_with("-0.0300000,0,"));
+    let e = std::fs::read_to_string(out.join("events.csv")).unwrap();
+    assert!(
+        e.contains(",ARMED,") && e.contains("0.0000000,30,1,RELEASE"),
+        "{e}"
+    );
+    let link: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("link.json")).unwrap()).unwrap();
+    assert_eq!(link["frames_good"], 13);
+    assert_eq!(link["frames_bad"], 0);
+    assert_eq!(link["complete"], true);
+    assert_eq!(link["segments"][0]["sets"], 100);
+    assert_eq!(link["segments"][0]["sets_missing"], 0);
+    assert_eq!(link["segments"][0]["time_origin"], "release");
+}
+
+#[test]
+fn gaps_are_reported_with_their_times() {
+    // drop the frame of block 5 (sets 50–59)
+    let cap = capture();
+    let pieces: Vec<&[u8]> = cap.split_inclusive(|&b| b == 0).collect();
+    let kept: Vec<u8> = pieces
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| *i != 8)
+        .flat_map(|(_, p)| p.to_vec())
+        .collect();
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let o = freedrop(
+        &["decode", "-", "--out", out.to_str().unwrap()],
+        Some(&kept),
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let link: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("link.json")).unwrap()).unwrap();
+    let g = &link["segments"][0]["sample_gaps"][0];
+    assert_eq!(
+        (g["from"].as_u64(), g["to"].as_u64(), g["count"].as_u64()),
+        (Some(50), Some(59), Some(10))
+    );
+    assert!((g["time_from"].as_f64().unwrap() - 0.020).abs() < 1e-9);
+    assert_eq!(link["sequence_gaps"][0]["missing"], 1);
+    assert_eq!(link["frames_missing"], 1);
+}
+
+#[test]
+fn from_tcp() {
+    let l = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    let addr = l.local_addr().unwrap();
+    let cap = capture();
+    let server = std::thread::spawn(move || {
+        let (mut s, _) = l.accept().unwrap();
+        s.write_all(&cap).unwrap();
+    });
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let o = freedrop(
+        &[
+            "decode",
+            &format!("tcp://{addr}"),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        None,
+    );
+    server.join().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(
+        std::fs::read_to_string(out.join("telemetry.csv"))
+            .unwrap()
+            .lines()
+            .count(),
+        101
+    );
+}
+
+fn fails(args: &[&str], stdin: Option<&[u8]>, code: i32, needle: &str) -> std::path::PathBuf {
+    let o = freedrop(args, stdin);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(code), "{args:?}: {err}");
+    assert!(err.contains(needle), "expected `{needle}` in {err}");
+    assert_eq!(err.lines().count(), 1, "one message: {err}");
+    std::path::PathBuf::new()
+}
+
+#[test]
+fn bad_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let o = out.to_str().unwrap();
+    // not a capture
+    let junk = dir.path().join("report.txt");
+    std::fs::write(&junk, b"AEDC-TR-96-7 is a report, not a capture\n").unwrap();
+    fails(
+        &["decode", junk.to_str().unwrap(), "--out", o],
+        None,
+        2,
+        "not a freedrop capture",
+    );
+    assert!(!out.exists(), "no output for a non-capture");
+    // unreadable
+    fails(
+        &["decode", "/no/such/capture.bin", "--out", o],
+        None,
+        2,
+        "/no/such/capture.bin",
+    );
+    // unknown version: every frame re-made with version 2
+    let v2: Vec<u8> = {
+        let mut raw = vec![0u8; 64];
+        let body = postcard::to_slice(
+            &Frame {
+                version: 2,
+                seq: 0,
+                time_us: 0,
+                body: Body::Event(Event {
+                    sample: 0,
+                    kind: EventKind::Armed,
+                }),
+            },
+            &mut raw,
+        )
+        .unwrap()
+        .to_vec();
+        let mut b = body.clone();
+        b.extend_from_slice(&wire::CRC.checksum(&body).to_le_bytes());
+        let mut enc = vec![0u8; 80];
+        let n = cobs::encode(&b, &mut enc);
+        enc.truncate(n);
+        enc.push(0);
+        enc.repeat(5)
+    };
+    fails(
+        &["decode", "-", "--out", o],
+        Some(&v2),
+        2,
+        "unsupported wire-format version",
+    );
+    // truncated: the capture stops inside the last frame
+    let cap = capture();
+    fails(
+        &["decode", "-", "--out", o],
+        Some(&cap[..cap.len() - 7]),
+        1,
+        "ends inside a frame at byte offset",
+    );
+    let link: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("link.json")).unwrap()).unwrap();
+    assert_eq!(
+        link["complete"], false,
+        "the outputs say they are incomplete"
+    );
+}
