@@ -9,6 +9,7 @@ pub mod assemble;
 pub mod case;
 pub mod decode;
 pub mod deframe;
+pub mod listen;
 pub mod scale;
 pub mod table1;
 pub mod units;

@@ -30,6 +30,40 @@ enum Command {
     /// Decode a capture (file, - for stdin, or tcp://HOST:PORT) into telemetry.csv,
     /// events.csv and link.json, in engineering units from the stream's self-description.
     Decode(DecodeArgs),
+    /// Capture a live stream from a serial port: to disk first, decoded on the fly, with a
+    /// status line; survives the port vanishing; Ctrl-C stops it cleanly.
+    Listen(ListenArgs),
+}
+
+#[derive(Args)]
+struct ListenArgs {
+    /// Serial port (e.g. /dev/ttyUSB0).
+    #[arg(long)]
+    port: String,
+    /// Baud rate.
+    #[arg(long, default_value = "921600")]
+    baud: u32,
+    /// Capture file; bytes are appended.
+    #[arg(long, value_name = "FILE.bin")]
+    capture: PathBuf,
+    /// Decode the capture into this directory when the session ends.
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// Send Arm once the port is open.
+    #[arg(long)]
+    arm: bool,
+    /// Send SetRate (sample sets per second) once the port is open.
+    #[arg(long, value_name = "HZ")]
+    rate: Option<u32>,
+    /// After the drop, ask the firmware to replay every gap (up to three rounds).
+    #[arg(long)]
+    auto_replay: bool,
+    /// Stop after this many seconds.
+    #[arg(long, value_parser = positive)]
+    duration: Option<f64>,
+    /// Status line every N seconds (0: none).
+    #[arg(long, default_value = "1")]
+    status: f64,
 }
 
 #[derive(Args)]
@@ -356,11 +390,71 @@ fn run_decode(a: DecodeArgs) -> Result<String, Failure> {
     Ok(text)
 }
 
+fn run_listen(a: ListenArgs) -> Result<String, Failure> {
+    use freedrop_ground::listen::{ListenConfig, listen, write_summary};
+    use std::sync::Arc;
+    use std::sync::atomic::{AtomicBool, Ordering};
+    let stop = Arc::new(AtomicBool::new(false));
+    let s2 = stop.clone();
+    ctrlc::set_handler(move || s2.store(true, Ordering::SeqCst)).map_err(|e| Failure {
+        message: format!("cannot catch Ctrl-C: {e}"),
+        usage: false,
+    })?;
+    let cfg = ListenConfig {
+        port: a.port.clone(),
+        baud: a.baud,
+        capture: a.capture.clone(),
+        arm: a.arm,
+        rate: a.rate,
+        auto_replay: a.auto_replay,
+        duration: a.duration.map(std::time::Duration::from_secs_f64),
+        status_every: (a.status > 0.0).then(|| std::time::Duration::from_secs_f64(a.status)),
+    };
+    let summary = listen(&cfg, stop, |line| eprintln!("{line}")).map_err(|e| Failure {
+        usage: matches!(e, freedrop_ground::listen::ListenError::Open { .. }),
+        message: e.to_string(),
+    })?;
+    let side = write_summary(&a.capture, &summary).map_err(|e| Failure {
+        message: format!("cannot write the session summary: {e}"),
+        usage: false,
+    })?;
+    let mut text = format!(
+        "captured {} bytes to {} in {:.1} s: {} good frames, {} rejected, {} sample sets, {} frames missing, {} port outage(s), {} replay request(s); summary {}\n",
+        summary.bytes,
+        a.capture.display(),
+        summary.seconds,
+        summary.frames_good,
+        summary.frames_bad,
+        summary.sets,
+        summary.frames_missing,
+        summary.outages.len(),
+        summary.replays_requested,
+        side.display()
+    );
+    if let Some(dir) = &a.out {
+        let path = a.capture.to_string_lossy().into_owned();
+        match freedrop_ground::decode::decode_to_dir(&path, dir) {
+            Ok(_) => text.push_str(&format!("decoded into {}\n", dir.display())),
+            Err(e) => {
+                return Err(Failure {
+                    message: e.to_string(),
+                    usage: false,
+                });
+            }
+        }
+    }
+    Ok(text)
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Scale(a) => run_scale(a),
         Command::Decode(a) => run_decode(a).map(|t| {
+            eprint!("{t}");
+            String::new()
+        }),
+        Command::Listen(a) => run_listen(a).map(|t| {
             eprint!("{t}");
             String::new()
         }),

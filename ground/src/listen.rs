@@ -1,0 +1,337 @@
+//! `freedrop listen`: capture a live stream from a serial port. Every byte received is
+//! appended to the capture file before it is decoded (flushed at least every 100 ms), so a
+//! crash, a pulled cable or Ctrl-C never loses data. The stream is decoded on the fly for a
+//! live status line; the port vanishing is survived (re-opened, the outage logged); uplink
+//! commands go out on the same port (arm, set rate, and — after the drop, when asked —
+//! replay requests for every gap).
+use crate::assemble::Assembly;
+use crate::deframe::{Content, Deframer, Item};
+use freedrop_shared::wire::{self, Body, Command, EventKind, Frame, VERSION};
+use serde::Serialize;
+use std::io::{Read, Write};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+/// Settings of a capture session.
+#[derive(Clone, Debug)]
+pub struct ListenConfig {
+    /// Serial port path.
+    pub port: String,
+    /// Baud rate.
+    pub baud: u32,
+    /// Capture file (appended to).
+    pub capture: PathBuf,
+    /// Send Arm once the port is open.
+    pub arm: bool,
+    /// Send SetRate once the port is open.
+    pub rate: Option<u32>,
+    /// After the drop (a Release, then a quiet link or a Disarmed event), ask for every gap.
+    pub auto_replay: bool,
+    /// Stop after this long (Ctrl-C stops it too).
+    pub duration: Option<Duration>,
+    /// Status line interval (None: quiet).
+    pub status_every: Option<Duration>,
+}
+
+/// Errors of a capture session.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ListenError {
+    /// The port could not be opened at the start.
+    #[error("cannot open serial port {port}: {error}")]
+    Open {
+        /// Port.
+        port: String,
+        /// Why.
+        error: serialport::Error,
+    },
+    /// The capture file could not be written.
+    #[error("cannot write capture file {path}: {error}")]
+    Capture {
+        /// File.
+        path: PathBuf,
+        /// Why.
+        error: std::io::Error,
+    },
+}
+
+/// A time the port was gone.
+#[derive(Clone, Debug, Serialize)]
+pub struct Outage {
+    /// Capture byte offset at which it went.
+    pub offset: u64,
+    /// Seconds into the session it went.
+    pub lost_at_s: f64,
+    /// Seconds into the session it came back (None: never).
+    pub back_at_s: Option<f64>,
+    /// What the port said.
+    pub error: String,
+}
+
+/// What a session did.
+#[derive(Clone, Debug, Serialize)]
+pub struct ListenSummary {
+    /// Bytes captured this session.
+    pub bytes: u64,
+    /// Good frames.
+    pub frames_good: u64,
+    /// Rejected pieces.
+    pub frames_bad: u64,
+    /// Sample sets received.
+    pub sets: u64,
+    /// Frames lost per sequence numbers.
+    pub frames_missing: u64,
+    /// Port outages.
+    pub outages: Vec<Outage>,
+    /// Replay requests sent.
+    pub replays_requested: u32,
+    /// Commands sent.
+    pub commands_sent: u32,
+    /// Session length, s.
+    pub seconds: f64,
+}
+
+fn command_frame(seq: u32, c: Command) -> Vec<u8> {
+    let mut buf = [0u8; 64];
+    match wire::encode_frame(
+        &Frame {
+            version: VERSION,
+            seq,
+            time_us: 0,
+            body: Body::Command(c),
+        },
+        &mut buf,
+    ) {
+        Ok(n) => buf.get(..n).map(<[u8]>::to_vec).unwrap_or_default(),
+        Err(_) => vec![],
+    }
+}
+
+/// Run a capture session until `stop` is set or the duration passes.
+pub fn listen(
+    cfg: &ListenConfig,
+    stop: Arc<AtomicBool>,
+    mut status: impl FnMut(&str),
+) -> Result<ListenSummary, ListenError> {
+    let open = || {
+        serialport::new(cfg.port.as_str(), cfg.baud)
+            .timeout(Duration::from_millis(50))
+            .open()
+    };
+    let mut port = Some(open().map_err(|error| ListenError::Open {
+        port: cfg.port.clone(),
+        error,
+    })?);
+    let cap_err = |error| ListenError::Capture {
+        path: cfg.capture.clone(),
+        error,
+    };
+    let mut file = std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(&cfg.capture)
+        .map_err(cap_err)?;
+    let start = Instant::now();
+    let mut deframer = Deframer::new();
+    let mut asm = Assembly::new();
+    let mut outages: Vec<Outage> = vec![];
+    let mut cmd_seq = 0u32;
+    let mut commands_sent = 0u32;
+    let mut replays_requested = 0u32;
+    let mut pending_cmds: Vec<Command> = vec![];
+    if cfg.arm {
+        pending_cmds.push(Command::Arm);
+    }
+    if let Some(hz) = cfg.rate {
+        pending_cmds.push(Command::SetRate { hz });
+    }
+    let mut last_flush = Instant::now();
+    let mut last_status = Instant::now();
+    let mut window = (0u64, 0u64, 0u64); // bytes, frames, sets in this status window
+    let mut released = false;
+    let mut disarmed = false;
+    let mut last_samples = Instant::now();
+    let mut replay_rounds = 0u32;
+    let mut last_replay: Option<Instant> = None;
+    let mut buf = [0u8; 4096];
+    let mut sets_total = 0u64;
+    let mut sat_mask = 0u32;
+    loop {
+        if stop.load(Ordering::SeqCst) || cfg.duration.is_some_and(|d| start.elapsed() >= d) {
+            break;
+        }
+        let Some(p) = port.as_mut() else {
+            // the port is gone: try again every 500 ms
+            std::thread::sleep(Duration::from_millis(500));
+            if let Ok(p) = open() {
+                port = Some(p);
+                if let Some(o) = outages.last_mut() {
+                    o.back_at_s = Some(start.elapsed().as_secs_f64());
+                }
+                status(&format!(
+                    "port {} is back after {:.1} s",
+                    cfg.port,
+                    outages
+                        .last()
+                        .and_then(|o| o.back_at_s.map(|b| b - o.lost_at_s))
+                        .unwrap_or(0.0)
+                ));
+            }
+            continue;
+        };
+        for c in pending_cmds.drain(..) {
+            let f = command_frame(cmd_seq, c);
+            cmd_seq = cmd_seq.wrapping_add(1);
+            if p.write_all(&f).is_ok() {
+                commands_sent += 1;
+            }
+        }
+        match p.read(&mut buf) {
+            Ok(0) => {}
+            Ok(n) => {
+                let chunk = buf.get(..n).unwrap_or(&[]);
+                // to disk first
+                file.write_all(chunk).map_err(cap_err)?;
+                window.0 += n as u64;
+                for it in deframer.push(chunk) {
+                    if let Item::Good(g) = it {
+                        window.1 += 1;
+                        match &g.content {
+                            Content::Samples(s) => {
+                                let k = (s.counts.len() / s.channels.max(1)) as u64;
+                                window.2 += k;
+                                sat_mask |= s.saturated;
+                                sets_total += k;
+                                last_samples = Instant::now();
+                            }
+                            Content::Event {
+                                kind: EventKind::Release,
+                                ..
+                            } => released = true,
+                            Content::Event {
+                                kind: EventKind::Disarmed,
+                                ..
+                            } => disarmed = true,
+                            _ => {}
+                        }
+                        asm.push(&g);
+                    }
+                }
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::TimedOut => {}
+            Err(e) => {
+                let _ = file.flush();
+                outages.push(Outage {
+                    offset: deframer.stats.bytes,
+                    lost_at_s: start.elapsed().as_secs_f64(),
+                    back_at_s: None,
+                    error: e.to_string(),
+                });
+                status(&format!(
+                    "port {} lost at capture byte {}: {e}; re-opening",
+                    cfg.port, deframer.stats.bytes
+                ));
+                port = None;
+                continue;
+            }
+        }
+        if last_flush.elapsed() >= Duration::from_millis(100) {
+            file.flush().map_err(cap_err)?;
+            last_flush = Instant::now();
+        }
+        // After the drop, ask for whatever is missing, a few rounds at most.
+        let quiet = last_samples.elapsed() >= Duration::from_millis(500);
+        if cfg.auto_replay
+            && released
+            && (disarmed || quiet)
+            && replay_rounds < 3
+            && last_replay.is_none_or(|t| t.elapsed() >= Duration::from_secs(2))
+        {
+            let gaps: Vec<(u64, u64)> = asm
+                .segments
+                .last()
+                .map(|s| s.gaps().iter().map(|g| (g.from, g.count)).collect())
+                .unwrap_or_default();
+            if !gaps.is_empty() {
+                for (from, count) in gaps {
+                    pending_cmds.push(Command::Replay {
+                        from: from as u32,
+                        count: count as u32,
+                    });
+                    replays_requested += 1;
+                }
+                replay_rounds += 1;
+                last_replay = Some(Instant::now());
+                status(&format!(
+                    "replay round {replay_rounds}: asked for {} gap(s)",
+                    pending_cmds.len()
+                ));
+            }
+        }
+        if let Some(every) = cfg.status_every
+            && last_status.elapsed() >= every
+        {
+            let dt = last_status.elapsed().as_secs_f64();
+            let s = &deframer.stats;
+            let saturated: Vec<&str> = asm
+                .segments
+                .last()
+                .map(|seg| {
+                    seg.description
+                        .channels
+                        .iter()
+                        .enumerate()
+                        .filter(|(i, _)| sat_mask & (1 << i) != 0)
+                        .map(|(_, c)| c.name.as_str())
+                        .collect()
+                })
+                .unwrap_or_default();
+            status(&format!(
+                "{:7.1} s  {:6.0} frames/s  {:7.0} sets/s  link {:5.1} %  good {}  bad {}  seq gaps {}  missing sets {}  saturated [{}]",
+                start.elapsed().as_secs_f64(),
+                window.1 as f64 / dt,
+                window.2 as f64 / dt,
+                100.0 * window.0 as f64 / dt / (f64::from(cfg.baud) / 10.0),
+                s.frames_good,
+                s.frames_bad,
+                asm.seq_gaps.len(),
+                asm.segments
+                    .iter()
+                    .flat_map(|g| g.gaps())
+                    .map(|g| g.count)
+                    .sum::<u64>(),
+                saturated.join(" "),
+            ));
+            window = (0, 0, 0);
+            sat_mask = 0;
+            last_status = Instant::now();
+        }
+    }
+    file.flush().map_err(cap_err)?;
+    for it in deframer.finish() {
+        if let Item::Good(g) = it {
+            asm.push(&g);
+        }
+    }
+    let s = &deframer.stats;
+    Ok(ListenSummary {
+        bytes: s.bytes,
+        frames_good: s.frames_good,
+        frames_bad: s.frames_bad,
+        sets: sets_total,
+        frames_missing: asm.seq_gaps.iter().map(|g| u64::from(g.missing)).sum(),
+        outages,
+        replays_requested,
+        commands_sent,
+        seconds: start.elapsed().as_secs_f64(),
+    })
+}
+
+/// Write the session's summary beside the capture (`FILE.listen.json`).
+pub fn write_summary(capture: &Path, s: &ListenSummary) -> std::io::Result<PathBuf> {
+    let path = capture.with_extension("listen.json");
+    std::fs::write(&path, serde_json::to_vec_pretty(s).unwrap_or_default())?;
+    Ok(path)
+}

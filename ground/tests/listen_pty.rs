@@ -1,0 +1,107 @@
+//! `freedrop listen` on a real serial device: a pseudo-terminal pair carries a capture into
+//! the listener; the capture file must equal the bytes sent, and its decode the decode of the
+//! original.
+mod common;
+use nix::pty::openpty;
+use nix::sys::signal::{Signal, kill};
+use nix::unistd::Pid;
+use std::io::Write;
+use std::os::fd::AsFd;
+use std::process::{Command, Stdio};
+use std::time::Duration;
+
+#[test]
+fn a_pty_carries_a_capture_into_listen() {
+    let pty = openpty(None, None).unwrap();
+    let slave = nix::unistd::ttyname(pty.slave.as_fd()).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let cap = dir.path().join("cap.bin");
+    let out = dir.path().join("live");
+    let child = Command::new(env!("CARGO_BIN_EXE_freedrop"))
+        .args([
+            "listen",
+            "--port",
+            slave.to_str().unwrap(),
+            "--baud",
+            "115200",
+            "--capture",
+            cap.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--status",
+            "0.2",
+        ])
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(800));
+    let bytes = common::capture();
+    let mut master = std::fs::File::from(pty.master);
+    for chunk in bytes.chunks(97) {
+        master.write_all(chunk).unwrap();
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    std::thread::sleep(Duration::from_millis(800));
+    kill(Pid::from_raw(child.id() as i32), Signal::SIGINT).unwrap();
+    let o = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(err.contains("captured"), "{err}");
+    assert_eq!(
+        std::fs::read(&cap).unwrap(),
+        bytes,
+        "the capture file is exactly the bytes sent"
+    );
+    // the live decode equals the decode of the original
+    let orig = dir.path().join("orig.bin");
+    std::fs::write(&orig, &bytes).unwrap();
+    let ref_out = dir.path().join("ref");
+    let d = Command::new(env!("CARGO_BIN_EXE_freedrop"))
+        .args([
+            "decode",
+            orig.to_str().unwrap(),
+            "--out",
+            ref_out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(d.status.success());
+    for f in ["telemetry.csv", "events.csv"] {
+        assert_eq!(
+            std::fs::read_to_string(out.join(f)).unwrap(),
+            std::fs::read_to_string(ref_out.join(f)).unwrap(),
+            "{f}"
+        );
+    }
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("cap.listen.json")).unwrap())
+            .unwrap();
+    assert_eq!(summary["frames_good"], 13);
+    assert_eq!(summary["sets"], 100);
+    drop(pty.slave);
+}
+
+#[test]
+fn an_unreadable_port_is_one_message_and_exit_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_freedrop"))
+        .args([
+            "listen",
+            "--port",
+            "/dev/no-such-port",
+            "--capture",
+            dir.path().join("c.bin").to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("cannot open serial port /dev/no-such-port"),
+        "{err}"
+    );
+    assert!(
+        !dir.path().join("c.bin").exists(),
+        "no capture file for a port that never opened"
+    );
+}
