@@ -13,10 +13,16 @@ pub struct Segment {
     pub epoch: u32,
     /// The description in force.
     pub description: DescriptionInfo,
-    /// Counts by unwrapped sample index.
-    pub sets: BTreeMap<u64, Vec<i16>>,
-    /// Firmware time of each set, µs.
-    pub times: BTreeMap<u64, u64>,
+    /// Index of the first slot of `counts`.
+    base: u64,
+    /// Counts, `channels` per slot, slot k holding index `base + k`.
+    counts: Vec<i16>,
+    /// Whether slot k was received.
+    present: Vec<bool>,
+    /// Sets received.
+    received: usize,
+    /// Firmware time of each received block's first set, by its index, µs.
+    block_times: BTreeMap<u64, u64>,
     /// Sets received more than once (a replay of one already received live), merged.
     pub duplicates: u64,
     /// Duplicates whose counts differed from the first copy (should be 0).
@@ -130,8 +136,11 @@ impl Assembly {
         self.segments.push(Segment {
             epoch: self.epoch,
             description: d,
-            sets: BTreeMap::new(),
-            times: BTreeMap::new(),
+            base: 0,
+            counts: Vec::new(),
+            present: Vec::new(),
+            received: 0,
+            block_times: BTreeMap::new(),
             duplicates: 0,
             conflicts: 0,
             replayed_sets: 0,
@@ -148,7 +157,7 @@ impl Assembly {
         &mut self,
         first: u32,
         time_us: u64,
-        counts: Vec<i16>,
+        counts: &[i16],
         channels: usize,
         replay: bool,
         unsent: u32,
@@ -156,7 +165,7 @@ impl Assembly {
         let Some(si) = self.segment_for() else {
             self.undescribed_sets += (counts.len() / channels.max(1)) as u64;
             self.pending
-                .push((first, time_us, counts, channels, replay));
+                .push((first, time_us, counts.to_vec(), channels, replay));
             return;
         };
         let seg = &mut self.segments[si];
@@ -165,28 +174,14 @@ impl Assembly {
             return;
         }
         seg.unsent_reported = seg.unsent_reported.max(unsent);
-        let rate = f64::from(seg.description.sample_rate_hz.max(1));
-        let base = unwrap(first, seg.last_index);
-        for (i, set) in counts.chunks_exact(channels).enumerate() {
-            let idx = base + i as u64;
-            match seg.sets.get(&idx) {
-                Some(prev) => {
-                    seg.duplicates += 1;
-                    if prev.as_slice() != set {
-                        seg.conflicts += 1;
-                    }
-                }
-                None => {
-                    seg.sets.insert(idx, set.to_vec());
-                    seg.times
-                        .insert(idx, time_us + (i as f64 * 1e6 / rate).round() as u64);
-                    if replay {
-                        seg.replayed_sets += 1;
-                    }
-                }
-            }
+        let start = unwrap(first, seg.last_index);
+        let n = counts.len() / channels;
+        if n == 0 {
+            return;
         }
-        let end = base + (counts.len() / channels) as u64 - 1;
+        seg.insert(start, counts, n, replay);
+        seg.block_times.entry(start).or_insert(time_us);
+        let end = start + n as u64 - 1;
         seg.last_index = Some(seg.last_index.map_or(end, |l| l.max(end)));
     }
 
@@ -225,13 +220,13 @@ impl Assembly {
                 // Samples that came before the first description of this capture.
                 for (first, t, counts, ch, replay) in std::mem::take(&mut self.pending) {
                     self.undescribed_sets -= (counts.len() / ch.max(1)) as u64;
-                    self.add_samples(first, t, counts, ch, replay, 0);
+                    self.add_samples(first, t, &counts, ch, replay, 0);
                 }
             }
             Content::Samples(s) => self.add_samples(
                 s.first_sample,
                 g.time_us,
-                s.counts.clone(),
+                &s.counts,
                 s.channels,
                 s.replay,
                 s.unsent,
@@ -293,6 +288,105 @@ pub struct SampleGap {
 }
 
 impl Segment {
+    /// Store `n` sets from index `start` (dense storage, grown as indices arrive).
+    fn insert(&mut self, start: u64, counts: &[i16], n: usize, replay: bool) {
+        let c = self.description.channels.len();
+        if self.present.is_empty() {
+            self.base = start;
+        }
+        if start < self.base {
+            // an earlier block (a replay of the start): shift everything up
+            let shift = (self.base - start) as usize;
+            let mut counts2 = vec![0i16; shift * c];
+            counts2.extend_from_slice(&self.counts);
+            self.counts = counts2;
+            let mut present2 = vec![false; shift];
+            present2.extend_from_slice(&self.present);
+            self.present = present2;
+            self.base = start;
+        }
+        let end = (start - self.base) as usize + n;
+        if end > self.present.len() {
+            self.present.resize(end, false);
+            self.counts.resize(end * c, 0);
+        }
+        for (i, set) in counts.chunks_exact(c).enumerate().take(n) {
+            let k = (start - self.base) as usize + i;
+            let slot = &mut self.counts[k * c..(k + 1) * c];
+            if self.present[k] {
+                self.duplicates += 1;
+                if slot != set {
+                    self.conflicts += 1;
+                }
+            } else {
+                slot.copy_from_slice(set);
+                self.present[k] = true;
+                self.received += 1;
+                if replay {
+                    self.replayed_sets += 1;
+                }
+            }
+        }
+    }
+
+    /// Sets received.
+    pub fn len(&self) -> usize {
+        self.received
+    }
+
+    /// Whether no set was received.
+    pub fn is_empty(&self) -> bool {
+        self.received == 0
+    }
+
+    /// The counts of set `idx`, if received.
+    pub fn get(&self, idx: u64) -> Option<&[i16]> {
+        let k = usize::try_from(idx.checked_sub(self.base)?).ok()?;
+        if !*self.present.get(k)? {
+            return None;
+        }
+        let c = self.description.channels.len();
+        self.counts.get(k * c..(k + 1) * c)
+    }
+
+    /// Received sets in index order.
+    pub fn iter(&self) -> impl Iterator<Item = (u64, &[i16])> + '_ {
+        let c = self.description.channels.len().max(1);
+        self.present
+            .iter()
+            .zip(self.counts.chunks_exact(c))
+            .enumerate()
+            .filter(|(_, (p, _))| **p)
+            .map(move |(k, (_, s))| (self.base + k as u64, s))
+    }
+
+    /// Indices of the received sets, in order.
+    pub fn indices(&self) -> impl Iterator<Item = u64> + '_ {
+        self.iter().map(|(i, _)| i)
+    }
+
+    /// First and last received index.
+    pub fn span(&self) -> Option<(u64, u64)> {
+        let first = self.present.iter().position(|&p| p)?;
+        let last = self.present.iter().rposition(|&p| p)?;
+        Some((self.base + first as u64, self.base + last as u64))
+    }
+
+    /// Firmware time of set `idx`, µs: its block's time plus whole sample intervals.
+    pub fn time_us(&self, idx: u64) -> Option<u64> {
+        let (&b, &t) = self
+            .block_times
+            .range(..=idx)
+            .next_back()
+            .or_else(|| self.block_times.iter().next())?;
+        let rate = f64::from(self.description.sample_rate_hz.max(1));
+        Some(
+            (t as f64 + (idx as f64 - b as f64) * 1e6 / rate)
+                .round()
+                .max(0.0) as u64,
+        )
+    }
+
     /// Missing index ranges between the segment's start (0 if it began at arming, else its
     /// first set) and its last set — or the end the Disarmed event gave.
     pub fn gaps(&self) -> Vec<SampleGap> {
@@ -300,9 +394,9 @@ impl Segment {
         let mut expect = if self.starts_at_arm {
             Some(0)
         } else {
-            self.sets.keys().next().copied()
+            self.span().map(|s| s.0)
         };
-        for &k in self.sets.keys() {
+        for k in self.indices() {
             if let Some(e) = expect
                 && k > e
             {

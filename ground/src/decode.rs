@@ -145,17 +145,7 @@ fn time_of(a: &Assembly, i: usize, idx: u64) -> Option<f64> {
     match a.release(seg.epoch) {
         None => Some(idx as f64 / rate),
         Some(r) if r.segment == Some(i) => Some((idx as f64 - r.sample as f64) / rate),
-        Some(r) => {
-            // the timer time of idx: its own, or the first set's plus whole sample intervals
-            let (&k0, &t0) = seg.times.iter().next()?;
-            let t = seg.times.get(&idx).copied().unwrap_or(t0) as f64
-                + if seg.times.contains_key(&idx) {
-                    0.0
-                } else {
-                    (idx as f64 - k0 as f64) * 1e6 / rate
-                };
-            Some((t - r.time_us as f64) * 1e-6)
-        }
+        Some(r) => Some((seg.time_us(idx)? as f64 - r.time_us as f64) * 1e-6),
     }
 }
 
@@ -204,7 +194,7 @@ pub fn write_outputs(
             path: dir.join(file_name(i)),
             error: e.into(),
         })?;
-        for (&idx, counts) in &seg.sets {
+        for (idx, counts) in seg.iter() {
             let mut rec = vec![
                 time_of(a, i, idx).map_or(String::new(), |t| format!("{t:.7}")),
                 idx.to_string(),
@@ -240,9 +230,9 @@ pub fn write_outputs(
             firmware: seg.description.firmware.clone(),
             sample_rate_hz: seg.description.sample_rate_hz,
             channels: names.iter().map(|n| n.to_string()).collect(),
-            sets: seg.sets.len(),
-            first_sample: seg.sets.keys().next().copied(),
-            last_sample: seg.sets.keys().next_back().copied(),
+            sets: seg.len(),
+            first_sample: seg.span().map(|s| s.0),
+            last_sample: seg.span().map(|s| s.1),
             sets_missing: gaps.iter().map(|g| g.count).sum(),
             sample_gaps: gaps
                 .iter()

@@ -350,7 +350,7 @@ fn run_decode(a: DecodeArgs) -> Result<String, Failure> {
         message: e.to_string(),
     })?;
     let s = &d.stats;
-    let sets: usize = asm.segments.iter().map(|g| g.sets.len()).sum();
+    let sets: usize = asm.segments.iter().map(|g| g.len()).sum();
     let missing: u64 = asm
         .segments
         .iter()

@@ -202,7 +202,7 @@ fn check(name: &str, dmg: &Damage, frames: &[(usize, usize)], by_seq: &BTreeMap<
     let received_max = a
         .segments
         .iter()
-        .flat_map(|s| s.sets.keys().copied())
+        .flat_map(|s| s.indices())
         .max()
         .unwrap_or(0);
     if !disarmed_seen {
@@ -285,7 +285,7 @@ fn the_clean_capture_has_no_gaps() {
     let (_, a) = decode_bytes(&bytes);
     assert_eq!(a.segments.len(), 1);
     assert_eq!(
-        a.segments[0].sets.len(),
+        a.segments[0].len(),
         4400,
         "{:?}",
         by_seq

@@ -82,7 +82,7 @@ fn a_capture_that_begins_mid_frame() {
     let s = stream(2500, 2000, None);
     let (full, a) = decode_bytes(&s);
     assert_eq!(full.stats.frames_bad, 0);
-    let n_full = a.segments[0].sets.len();
+    let n_full = a.segments[0].len();
     // cut inside the first sample block (sets 0..25), after the description and Armed event
     let mut off = 0;
     let mut start = 0;
@@ -102,7 +102,7 @@ fn a_capture_that_begins_mid_frame() {
     assert_eq!(d.stats.rejected.get("leading_partial"), Some(&1));
     assert_eq!(d.stats.frames_bad, 1);
     // everything after the first delimiter decodes; the lost head shows as a gap from 0
-    assert_eq!(b.segments[0].sets.len(), n_full - 25);
+    assert_eq!(b.segments[0].len(), n_full - 25);
     let g = &b.segments[0].gaps()[0];
     assert_eq!((g.from, g.to), (0, 24));
 }
@@ -114,8 +114,8 @@ fn a_firmware_restart_mid_capture_starts_a_new_segment() {
     let (d, a) = decode_bytes(&s);
     assert_eq!(d.stats.frames_bad, 0);
     assert_eq!(a.segments.len(), 2);
-    assert_eq!(a.segments[0].sets.len(), 300);
-    assert_eq!(a.segments[1].sets.len(), 200);
+    assert_eq!(a.segments[0].len(), 300);
+    assert_eq!(a.segments[1].len(), 200);
     assert!(
         a.segments
             .iter()
@@ -132,7 +132,7 @@ fn a_second_sample_rate_goes_to_its_own_file() {
     assert_eq!(a.segments.len(), 2);
     assert_eq!(a.segments[0].description.sample_rate_hz, 2000);
     assert_eq!(a.segments[1].description.sample_rate_hz, 5000);
-    assert_eq!(a.segments[0].sets.len() + a.segments[1].sets.len(), 600);
+    assert_eq!(a.segments[0].len() + a.segments[1].len(), 600);
     let dir = tempfile::tempdir().unwrap();
     write_outputs(dir.path(), "mem", &d, &a).unwrap();
     assert!(
@@ -169,7 +169,7 @@ fn sequence_numbers_wrap_without_a_gap() {
     let (d, a) = decode_bytes(&out);
     assert_eq!(d.stats.frames_bad, 0);
     assert!(a.seq_gaps.is_empty() && a.restarts == 0);
-    assert_eq!(a.segments[0].sets.len(), 200);
+    assert_eq!(a.segments[0].len(), 200);
 }
 
 #[test]
@@ -225,7 +225,7 @@ fn replayed_frames_merge_with_live_ones() {
     let (d, a) = decode_bytes(&link.0);
     assert_eq!(d.stats.frames_bad, 0);
     let seg = &a.segments[0];
-    assert_eq!(seg.sets.len(), 2000);
+    assert_eq!(seg.len(), 2000);
     assert!(seg.gaps().is_empty());
     assert_eq!(seg.conflicts, 0);
     assert!(seg.replayed_sets > 0);

@@ -74,45 +74,99 @@ impl<'a> BitWriter<'a> {
     }
 }
 
-/// MSB-first bit reader; every read is bounds-checked.
+/// MSB-first bit reader over a 64-bit window; every read is bounds-checked.
 struct BitReader<'a> {
     data: &'a [u8],
-    bit: usize,
+    /// next byte to load into the window
+    next: usize,
+    /// bits held, left-aligned
+    window: u64,
+    held: u32,
 }
 
 impl<'a> BitReader<'a> {
     fn new(data: &'a [u8]) -> Self {
-        BitReader { data, bit: 0 }
-    }
-
-    fn bit(&mut self) -> Result<u32, WireError> {
-        let byte = *self.data.get(self.bit / 8).ok_or(WireError::Truncated)?;
-        let b = (byte >> (7 - (self.bit % 8))) & 1;
-        self.bit += 1;
-        Ok(u32::from(b))
-    }
-
-    fn bits(&mut self, n: u32) -> Result<u32, WireError> {
-        let mut v = 0u32;
-        for _ in 0..n {
-            v = (v << 1) | self.bit()?;
+        BitReader {
+            data,
+            next: 0,
+            window: 0,
+            held: 0,
         }
+    }
+
+    /// Top the window up to at least 57 bits (or to the end of the data).
+    #[inline]
+    fn refill(&mut self) {
+        while self.held <= 56 {
+            let Some(&b) = self.data.get(self.next) else {
+                break;
+            };
+            self.window |= u64::from(b) << (56 - self.held);
+            self.held += 8;
+            self.next += 1;
+        }
+    }
+
+    /// Read `n` (≤ 32) bits.
+    #[inline]
+    fn bits(&mut self, n: u32) -> Result<u32, WireError> {
+        if n == 0 {
+            return Ok(0);
+        }
+        if self.held < n {
+            self.refill();
+            if self.held < n {
+                return Err(WireError::Truncated);
+            }
+        }
+        let v = (self.window >> (64 - n)) as u32;
+        self.window <<= n;
+        self.held -= n;
         Ok(v)
+    }
+
+    /// Count 1 bits up to `max`, consuming them and the 0 that ends the run (if it comes
+    /// before `max`).
+    #[inline]
+    fn ones(&mut self, max: u32) -> Result<u32, WireError> {
+        let mut q = 0;
+        loop {
+            if self.held == 0 {
+                self.refill();
+                if self.held == 0 {
+                    return Err(WireError::Truncated);
+                }
+            }
+            let run = (!self.window).leading_zeros().min(self.held);
+            let take = run.min(max - q);
+            q += take;
+            self.window = self.window.checked_shl(take).unwrap_or(0);
+            self.held -= take;
+            if q == max {
+                return Ok(q);
+            }
+            if take < self.held {
+                // a 0 follows within the window: consume it
+                self.window <<= 1;
+                self.held -= 1;
+                return Ok(q);
+            }
+        }
     }
 
     fn byte(&mut self) -> Result<u8, WireError> {
         self.align();
-        let b = *self.data.get(self.bit / 8).ok_or(WireError::Truncated)?;
-        self.bit += 8;
-        Ok(b)
+        Ok(self.bits(8)? as u8)
     }
 
     fn align(&mut self) {
-        self.bit = self.bit.div_ceil(8) * 8;
+        let r = self.held % 8;
+        self.window = self.window.checked_shl(r).unwrap_or(0);
+        self.held -= r;
     }
 
     fn bytes_used(&self) -> usize {
-        self.bit.div_ceil(8)
+        self.next - (self.held / 8) as usize
     }
 }
 
@@ -330,10 +384,7 @@ pub fn decode(
                     let v = if i < usize::from(p) {
                         i32::from(r.bits(16)? as u16 as i16)
                     } else {
-                        let mut q = 0;
-                        while q < ESCAPE && r.bit()? == 1 {
-                            q += 1;
-                        }
+                        let q = r.ones(ESCAPE)?;
                         let u = if q == ESCAPE {
                             r.bits(ESCAPE_BITS)?
                         } else {
