@@ -93,6 +93,8 @@ pub struct Assembly {
     pub mismatched_blocks: u64,
     /// Uplink commands seen in the stream.
     pub commands: u64,
+    /// Segments started because the sample index jumped by more than [`MAX_SPAN`].
+    pub jumps: u64,
     epoch: u32,
     description: Option<DescriptionInfo>,
     current: Option<usize>,
@@ -100,6 +102,9 @@ pub struct Assembly {
     armed_epoch: Option<u32>,
     pending: Vec<(u32, u64, Vec<i16>, usize, bool)>,
 }
+
+/// Most sample sets one segment spans (28 min at 10,000 sets/s).
+pub const MAX_SPAN: u64 = 1 << 24;
 
 /// The u64 index nearest `last` whose low 32 bits are `index`.
 fn unwrap(index: u32, last: Option<u64>) -> u64 {
@@ -179,6 +184,16 @@ impl Assembly {
         if n == 0 {
             return;
         }
+        // Sets are stored densely from the segment's first index: an index far from it (a
+        // stream that jumps by millions of sets) starts a new segment rather than a huge hole.
+        if let Some((lo, hi)) = seg.span()
+            && (start + n as u64 > lo + MAX_SPAN || start + MAX_SPAN < hi)
+        {
+            self.current = None;
+            self.jumps += 1;
+            return self.add_samples(first, time_us, counts, channels, replay, unsent);
+        }
+        let seg = &mut self.segments[si];
         seg.insert(start, counts, n, replay);
         seg.block_times.entry(start).or_insert(time_us);
         let end = start + n as u64 - 1;
@@ -418,5 +433,76 @@ impl Segment {
             });
         }
         out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::deframe::{ChannelInfo, Samples};
+
+    fn desc() -> DescriptionInfo {
+        let ch = ChannelInfo {
+            name: "QBBI".into(),
+            part: "P".into(),
+            kind: "RateGyro".into(),
+            axis: "Y".into(),
+            location: [0.0; 3],
+            range: 1.0,
+            scale: 1.0,
+            offset: 0.0,
+            saturation: 100,
+        };
+        DescriptionInfo {
+            firmware: "0.1.0".into(),
+            model_id: "M".into(),
+            sample_rate_hz: 1000,
+            block_len: 2,
+            channels: vec![ch],
+        }
+    }
+
+    fn good(seq: u32, content: Content) -> Good {
+        Good {
+            offset: u64::from(seq) * 10,
+            len: 10,
+            seq,
+            time_us: u64::from(seq),
+            content,
+        }
+    }
+
+    fn block(first: u32) -> Content {
+        Content::Samples(Samples {
+            first_sample: first,
+            channels: 1,
+            counts: vec![1, 2],
+            saturated: 0,
+            unsent: 0,
+            replay: false,
+        })
+    }
+
+    #[test]
+    fn a_huge_index_jump_starts_a_new_segment_instead_of_a_huge_hole() {
+        let mut a = Assembly::new();
+        a.push(&good(0, Content::Description(desc())));
+        a.push(&good(1, block(0)));
+        a.push(&good(2, block(2)));
+        a.push(&good(3, block(3_000_000_000)));
+        a.push(&good(4, block(3_000_000_002)));
+        assert_eq!(a.segments.len(), 2);
+        assert_eq!(a.jumps, 1);
+        assert_eq!(a.segments[0].len(), 4);
+        assert_eq!(a.segments[1].span(), Some((3_000_000_000, 3_000_000_003)));
+        assert!(a.segments[1].gaps().is_empty());
+        assert_eq!(a.segments[1].get(3_000_000_001), Some(&[2][..]));
+    }
+
+    #[test]
+    fn indices_unwrap_across_2_32() {
+        assert_eq!(unwrap(5, Some((1 << 32) - 3)), (1 << 32) + 5);
+        assert_eq!(unwrap(u32::MAX, Some(1 << 32)), (1 << 32) - 1);
+        assert_eq!(unwrap(7, None), 7);
     }
 }
