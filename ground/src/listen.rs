@@ -189,7 +189,23 @@ pub fn listen(
             }
         }
         match p.read(&mut buf) {
-            Ok(0) => {}
+            // a tty whose other end hung up reads empty: if the device is gone, it is an outage
+            Ok(0) if !Path::new(&cfg.port).exists() => {
+                let _ = file.flush();
+                outages.push(Outage {
+                    offset: deframer.stats.bytes,
+                    lost_at_s: start.elapsed().as_secs_f64(),
+                    back_at_s: None,
+                    error: "device gone".into(),
+                });
+                status(&format!(
+                    "port {} gone at capture byte {}; re-opening",
+                    cfg.port, deframer.stats.bytes
+                ));
+                port = None;
+                continue;
+            }
+            Ok(0) => std::thread::sleep(Duration::from_millis(5)),
             Ok(n) => {
                 let chunk = buf.get(..n).unwrap_or(&[]);
                 // to disk first
@@ -220,7 +236,12 @@ pub fn listen(
                     }
                 }
             }
-            Err(e) if e.kind() == std::io::ErrorKind::TimedOut => {}
+            // a timeout, or a signal (Ctrl-C) interrupting the read: not an outage
+            Err(e)
+                if matches!(
+                    e.kind(),
+                    std::io::ErrorKind::TimedOut | std::io::ErrorKind::Interrupted
+                ) => {}
             Err(e) => {
                 let _ = file.flush();
                 outages.push(Outage {

@@ -105,3 +105,91 @@ fn an_unreadable_port_is_one_message_and_exit_2() {
         "no capture file for a port that never opened"
     );
 }
+
+/// socat makes a pty pair reachable by fixed names; killing it makes the port vanish, starting
+/// it again brings it back under the same name.
+fn socat(dev: &std::path::Path, host: &std::path::Path) -> std::process::Child {
+    let c = Command::new("socat")
+        .args([
+            format!("pty,raw,echo=0,link={}", dev.display()),
+            format!("pty,raw,echo=0,link={}", host.display()),
+        ])
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("socat (installed by .ci/run)");
+    for _ in 0..100 {
+        if dev.exists() && host.exists() {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    c
+}
+
+#[test]
+fn the_port_vanishes_and_returns() {
+    let dir = tempfile::tempdir().unwrap();
+    let (dev, host) = (dir.path().join("ttyDROP"), dir.path().join("ttyHOST"));
+    let mut s = socat(&dev, &host);
+    let cap = dir.path().join("cap.bin");
+    let child = Command::new(env!("CARGO_BIN_EXE_freedrop"))
+        .args([
+            "listen",
+            "--port",
+            dev.to_str().unwrap(),
+            "--capture",
+            cap.to_str().unwrap(),
+            "--status",
+            "0",
+        ])
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(600));
+    let bytes = common::capture();
+    let (a, b) = bytes.split_at(bytes.len() / 2);
+    // (the writer stays open: socat ends when its pty's last user closes it)
+    let mut w1 = std::fs::OpenOptions::new().write(true).open(&host).unwrap();
+    w1.write_all(a).unwrap();
+    std::thread::sleep(Duration::from_millis(500));
+    s.kill().unwrap();
+    drop(w1);
+    s.wait().unwrap();
+    let _ = std::fs::remove_file(&dev);
+    let _ = std::fs::remove_file(&host);
+    std::thread::sleep(Duration::from_millis(1200));
+    let mut s = socat(&dev, &host);
+    std::thread::sleep(Duration::from_millis(1500)); // the listener retries every 500 ms
+    let mut w2 = std::fs::OpenOptions::new().write(true).open(&host).unwrap();
+    w2.write_all(b).unwrap();
+    std::thread::sleep(Duration::from_millis(600));
+    kill(Pid::from_raw(child.id() as i32), Signal::SIGINT).unwrap();
+    let o = child.wait_with_output().unwrap();
+    s.kill().unwrap();
+    drop(w2);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        err.contains("re-opening") && err.contains("is back"),
+        "{err}"
+    );
+    assert_eq!(
+        std::fs::read(&cap).unwrap(),
+        bytes,
+        "nothing lost or doubled across the outage"
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("cap.listen.json")).unwrap())
+            .unwrap();
+    assert_eq!(
+        summary["outages"].as_array().unwrap().len(),
+        1,
+        "{}\n{err}",
+        summary["outages"]
+    );
+    assert!(summary["outages"][0]["back_at_s"].as_f64().is_some());
+    assert_eq!(
+        summary["outages"][0]["offset"].as_u64(),
+        Some(a.len() as u64)
+    );
+}
