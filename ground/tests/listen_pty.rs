@@ -166,6 +166,7 @@ fn the_port_vanishes_and_returns() {
     kill(Pid::from_raw(child.id() as i32), Signal::SIGINT).unwrap();
     let o = child.wait_with_output().unwrap();
     s.kill().unwrap();
+    s.wait().unwrap();
     drop(w2);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{err}");
