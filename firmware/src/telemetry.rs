@@ -135,6 +135,8 @@ pub struct Telemetry<'r, S, const C: usize, const R: usize> {
     uplink: Uplink,
     seq: u32,
     replay: Option<(u32, u32, u32, u32)>, // (next, end, from, missing)
+    /// replay requests waiting their turn
+    replays: Deque<(u32, u32), 8>,
     last_description_us: Option<u64>,
     last_housekeeping_us: u64,
     now_us: u64,
@@ -175,6 +177,7 @@ impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Telemetry<'r, S, C,
             uplink: Uplink::new(),
             seq: 0,
             replay: None,
+            replays: Deque::new(),
             last_description_us: None,
             last_housekeeping_us: 0,
             now_us: 0,
@@ -333,9 +336,9 @@ impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Telemetry<'r, S, C,
                 self.event(now, EventKind::RateChanged { hz });
             }
             Command::SetRate { .. } => {}
+            // Requests queue up (eight at most; more are dropped and the ground asks again).
             Command::Replay { from, count } => {
-                let end = from.wrapping_add(count);
-                self.replay = Some((from, end, from, 0));
+                let _ = self.replays.push_back((from, count));
             }
             Command::Ping { token } => self.event(now, EventKind::Pong { token }),
         }
@@ -484,7 +487,16 @@ impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Telemetry<'r, S, C,
 
     fn poll_replay(&mut self) {
         let worst = wire::samples::rice_max_len(usize::from(self.cfg.block_len), C) + 64;
-        while let Some((next, end, from, missing)) = self.replay {
+        loop {
+            if self.replay.is_none() {
+                let Some((from, count)) = self.replays.pop_front() else {
+                    break;
+                };
+                self.replay = Some((from, from.wrapping_add(count), from, 0));
+            }
+            let Some((next, end, from, missing)) = self.replay else {
+                break;
+            };
             if next == end {
                 self.replay = None;
                 let e = Event {
@@ -496,7 +508,7 @@ impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Telemetry<'r, S, C,
                     },
                 };
                 let _ = self.events.push_back((self.now_us, e));
-                break;
+                continue;
             }
             // leave room for the live stream
             if self.tx.free() < worst + 1024 {

@@ -10,6 +10,25 @@ use std::os::fd::AsFd;
 use std::process::{Command, Stdio};
 use std::time::Duration;
 
+/// A child process killed if the test fails before it is reaped.
+struct Reaper(Option<std::process::Child>);
+impl Reaper {
+    fn id(&self) -> u32 {
+        self.0.as_ref().map_or(0, |c| c.id())
+    }
+    fn wait_with_output(mut self) -> std::io::Result<std::process::Output> {
+        self.0.take().expect("child").wait_with_output()
+    }
+}
+impl Drop for Reaper {
+    fn drop(&mut self) {
+        if let Some(c) = self.0.as_mut() {
+            let _ = c.kill();
+            let _ = c.wait();
+        }
+    }
+}
+
 #[test]
 fn a_pty_carries_a_capture_into_listen() {
     let pty = openpty(None, None).unwrap();
@@ -193,4 +212,141 @@ fn the_port_vanishes_and_returns() {
         summary["outages"][0]["offset"].as_u64(),
         Some(a.len() as u64)
     );
+}
+
+/// The firmware core at the far end of a pty: a slow link drops frames during the drop; after
+/// it, `listen --auto-replay` asks for every gap and the firmware's record fills them.
+#[test]
+fn auto_replay_after_the_drop_fills_every_gap() {
+    use freedrop_firmware::layout::standard_9;
+    use freedrop_firmware::record::Record;
+    use freedrop_firmware::telemetry::{Config, Fault, SampleSource, Telemetry};
+    use freedrop_shared::wire::Encoding;
+    use nix::fcntl::{FcntlArg, OFlag, fcntl};
+    use std::io::Read;
+
+    struct Noise(u64);
+    impl SampleSource<9> for Noise {
+        fn read(&mut self, out: &mut [i16; 9]) -> Result<(), Fault> {
+            for o in out.iter_mut() {
+                self.0 ^= self.0 << 13;
+                self.0 ^= self.0 >> 7;
+                self.0 ^= self.0 << 17;
+                *o = (self.0 % 2001) as i16 - 1000;
+            }
+            Ok(())
+        }
+    }
+    struct Pty<'a>(&'a std::fs::File, usize);
+    impl embedded_hal_nb::serial::ErrorType for Pty<'_> {
+        type Error = core::convert::Infallible;
+    }
+    impl embedded_hal_nb::serial::Write<u8> for Pty<'_> {
+        fn write(&mut self, b: u8) -> nb::Result<(), Self::Error> {
+            if self.1 == 0 {
+                return Err(nb::Error::WouldBlock);
+            }
+            self.1 -= 1;
+            match (&*self.0).write(&[b]) {
+                Ok(1) => Ok(()),
+                _ => Err(nb::Error::WouldBlock),
+            }
+        }
+        fn flush(&mut self) -> nb::Result<(), Self::Error> {
+            Ok(())
+        }
+    }
+
+    let pty = openpty(None, None).unwrap();
+    let slave = nix::unistd::ttyname(pty.slave.as_fd()).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let cap = dir.path().join("cap.bin");
+    let out = dir.path().join("out");
+    let child = Reaper(Some(
+        Command::new(env!("CARGO_BIN_EXE_freedrop"))
+            .args([
+                "listen",
+                "--port",
+                slave.to_str().unwrap(),
+                "--capture",
+                cap.to_str().unwrap(),
+                "--out",
+                out.to_str().unwrap(),
+                "--auto-replay",
+                "--arm",
+                "--status",
+                "0",
+            ])
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap(),
+    ));
+    std::thread::sleep(Duration::from_millis(800));
+    let master = std::fs::File::from(pty.master);
+    let flags = fcntl(&master, FcntlArg::F_GETFL).unwrap();
+    fcntl(
+        &master,
+        FcntlArg::F_SETFL(OFlag::from_bits_truncate(flags) | OFlag::O_NONBLOCK),
+    )
+    .unwrap();
+    let mut record: Box<Record<9, 5120>> = Box::default();
+    let cfg = Config {
+        model_id: "PTY",
+        sample_rate_hz: 2000,
+        block_len: 20,
+        encoding: Encoding::Raw,
+        description_every_us: 1_000_000,
+        housekeeping_every_us: 1_000_000,
+    };
+    let mut t = Telemetry::new(Noise(7), standard_9([1.0, 0.0, 0.0]), cfg, &mut record);
+    let mut rx = [0u8; 256];
+    let mut feed = |t: &mut Telemetry<'_, Noise, 9, 5120>| {
+        if let Ok(n) = (&master).read(&mut rx) {
+            rx[..n].iter().for_each(|&b| t.receive(b));
+        }
+    };
+    // wait for the listener's Arm command
+    for _ in 0..200 {
+        feed(&mut t);
+        if t.is_armed() {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    assert!(
+        t.is_armed(),
+        "listen --arm armed the firmware over the uplink"
+    );
+    // 0.5 s of drop at 2,000 sets/s on a link (16 kB/s) too slow for raw frames (38 kB/s)
+    for i in 0..1000u64 {
+        let now = i * 500;
+        if i == 100 {
+            t.release(now);
+        }
+        t.tick(now);
+        t.poll(now, &mut Pty(&master, 8));
+        std::thread::sleep(Duration::from_micros(500));
+    }
+    t.disarm();
+    assert!(t.counters.unsent > 0, "the slow link dropped frames");
+    // after the drop: a fast link, and the listener's replay requests
+    for k in 0..3000u64 {
+        feed(&mut t);
+        t.poll(1_000_000 + k * 1000, &mut Pty(&master, 4096));
+        std::thread::sleep(Duration::from_millis(1));
+    }
+    std::thread::sleep(Duration::from_millis(300));
+    kill(Pid::from_raw(child.id() as i32), Signal::SIGINT).unwrap();
+    let o = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(err.contains("replay round 1"), "{err}");
+    let link: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("link.json")).unwrap()).unwrap();
+    let seg = &link["segments"][0];
+    assert_eq!(seg["sets"], 1000, "{link}");
+    assert_eq!(seg["sets_missing"], 0);
+    assert!(seg["replayed_sets"].as_u64().unwrap() > 0);
+    assert_eq!(seg["duplicate_conflicts"], 0);
+    drop(pty.slave);
 }
