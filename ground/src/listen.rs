@@ -29,6 +29,8 @@ pub struct ListenConfig {
     pub rate: Option<u32>,
     /// After the drop (a Release, then a quiet link or a Disarmed event), ask for every gap.
     pub auto_replay: bool,
+    /// Replay requests (from, count) to send once the port is open.
+    pub replay: Vec<(u32, u32)>,
     /// Stop after this long (Ctrl-C stops it too).
     pub duration: Option<Duration>,
     /// Status line interval (None: quiet).
@@ -139,7 +141,6 @@ pub fn listen(
     let mut outages: Vec<Outage> = vec![];
     let mut cmd_seq = 0u32;
     let mut commands_sent = 0u32;
-    let mut replays_requested = 0u32;
     let mut pending_cmds: Vec<Command> = vec![];
     if cfg.arm {
         pending_cmds.push(Command::Arm);
@@ -147,6 +148,10 @@ pub fn listen(
     if let Some(hz) = cfg.rate {
         pending_cmds.push(Command::SetRate { hz });
     }
+    for &(from, count) in &cfg.replay {
+        pending_cmds.push(Command::Replay { from, count });
+    }
+    let mut replays_requested = cfg.replay.len() as u32;
     let mut last_flush = Instant::now();
     let mut last_status = Instant::now();
     let mut window = (0u64, 0u64, 0u64); // bytes, frames, sets in this status window

@@ -58,6 +58,10 @@ struct ListenArgs {
     /// After the drop, ask the firmware to replay every gap (up to three rounds).
     #[arg(long)]
     auto_replay: bool,
+    /// Ask the firmware to replay sample sets FROM..FROM+COUNT once the port is open
+    /// (repeatable), e.g. --replay 1200:64.
+    #[arg(long, value_name = "FROM:COUNT", value_parser = replay_range)]
+    replay: Vec<(u32, u32)>,
     /// Stop after this many seconds.
     #[arg(long, value_parser = positive)]
     duration: Option<f64>,
@@ -145,6 +149,24 @@ struct ScaleArgs {
     /// With --check-table1: list every printed value, not only the disagreements.
     #[arg(long, requires = "check_table1")]
     all: bool,
+}
+
+fn replay_range(s: &str) -> Result<(u32, u32), String> {
+    let (a, b) = s
+        .split_once(':')
+        .ok_or_else(|| format!("`{s}` is not FROM:COUNT"))?;
+    let from = a
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{a}` is not a sample index"))?;
+    let count: u32 = b
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{b}` is not a count"))?;
+    if count == 0 {
+        return Err("COUNT must be at least 1".into());
+    }
+    Ok((from, count))
 }
 
 fn positive(s: &str) -> Result<f64, String> {
@@ -407,6 +429,7 @@ fn run_listen(a: ListenArgs) -> Result<String, Failure> {
         arm: a.arm,
         rate: a.rate,
         auto_replay: a.auto_replay,
+        replay: a.replay.clone(),
         duration: a.duration.map(std::time::Duration::from_secs_f64),
         status_every: (a.status > 0.0).then(|| std::time::Duration::from_secs_f64(a.status)),
     };
