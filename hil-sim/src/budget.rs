@@ -135,45 +135,12 @@ pub fn measure(
     block_len: u16,
 ) -> Budget {
     let sets = counts.len();
-    let mut record: Box<Record<9, 5120>> = Box::default();
-    let cfg = Config {
-        model_id: "TANK600",
-        sample_rate_hz: rate_hz as u32,
-        block_len,
-        encoding,
-        description_every_us: 1_000_000,
-        housekeeping_every_us: 1_000_000,
-    };
-    let mut t = Telemetry::new(
-        Feed {
-            sets: counts,
-            next: 0,
-        },
-        layout,
-        cfg,
-        &mut record,
-    );
-    let mut link = CountingLink::default();
-    t.arm(0);
-    let dt_us = 1e6 / rate_hz;
-    for i in 0..sets {
-        let now = (i as f64 * dt_us).round() as u64;
-        t.tick(now);
-        t.poll(now, &mut link);
-    }
-    t.disarm();
-    let end = (sets as f64 * dt_us) as u64;
-    for k in 0..10_000u64 {
-        if t.tx_pending() == 0 {
-            break;
-        }
-        t.poll(end + k, &mut link);
-    }
+    let bytes = capture(counts, layout, rate_hz, encoding, block_len, usize::MAX).len();
     Budget {
         rate_hz,
         encoding,
         sets,
-        bytes: link.bytes.len(),
+        bytes,
     }
 }
 
