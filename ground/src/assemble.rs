@@ -99,7 +99,6 @@ pub struct Assembly {
     description: Option<DescriptionInfo>,
     current: Option<usize>,
     last: Option<(u32, u64)>,
-    armed_epoch: Option<u32>,
     pending: Vec<(u32, u64, Vec<i16>, usize, bool)>,
 }
 
@@ -249,7 +248,6 @@ impl Assembly {
             Content::Event { sample, kind } => {
                 if *kind == EventKind::Armed {
                     self.epoch += 1;
-                    self.armed_epoch = Some(self.epoch);
                     self.current = None;
                 }
                 let seg = self.current;

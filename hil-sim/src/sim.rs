@@ -4,7 +4,7 @@
 //! produces the output rows the report's plots are made of.
 use crate::aero::{Aerodynamics, Crossflow, NoAero, Table, TableError};
 use crate::eom::{EjectorModel, Loads, Phase, PivotModel, State, StoreModel};
-use freedrop_ground::case::{AccelLocation, AeroModel, Case, CaseError};
+use freedrop_ground::case::{AeroModel, Case, CaseError};
 use freedrop_shared::axes::{
     YawPitchRoll, euler_parameters_from_trn, pyr_from_trn, trn_from_euler_parameters, trn_from_ypr,
     trnbe, trnie_for_flight_path, ypr_from_trn,
@@ -564,9 +564,4 @@ pub fn run(case: &Case, every: Option<u64>, duration: Option<f64>) -> Result<Tra
         release_time,
         steps: sim.steps,
     })
-}
-
-/// Whether the case's accelerometer channel is at the nose (Table 1's run 205).
-pub fn accel_at_nose(case: &Case) -> bool {
-    case.sensors.accel == AccelLocation::Nose
 }
