@@ -255,6 +255,21 @@ pub fn write_outputs(
             },
         });
     }
+    // Earlier decodes into the same directory may have left more segment files: remove them,
+    // so every telemetry*.csv there belongs to this capture.
+    if let Ok(entries) = std::fs::read_dir(dir) {
+        for e in entries.flatten() {
+            let name = e.file_name().to_string_lossy().into_owned();
+            if let Some(n) = name
+                .strip_prefix("telemetry-")
+                .and_then(|r| r.strip_suffix(".csv"))
+                .and_then(|n| n.parse::<usize>().ok())
+                && n > a.segments.len()
+            {
+                let _ = std::fs::remove_file(e.path());
+            }
+        }
+    }
     // events.csv
     let mut w = csv::Writer::from_writer(Vec::new());
     let werr = |e: csv::Error| DecodeError::Write {
