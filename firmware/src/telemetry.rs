@@ -136,8 +136,11 @@ pub struct Telemetry<'r, S, const C: usize, const R: usize> {
     seq: u32,
     replay: Option<(u32, u32, u32, u32)>, // (next, end, from, missing)
     /// replay requests waiting their turn
-    replays: Deque<(u32, u32), 8>,
-    last_description_us: Option<u64>,
+    replays: Deque<(u32, u32), 32>,
+    /// when the next self-description is due, µs
+    next_description_us: u64,
+    /// an extra self-description after the release arc, µs
+    describe_after_release_us: Option<u64>,
     last_housekeeping_us: u64,
     now_us: u64,
     scratch: [u8; MAX_PAYLOAD],
@@ -178,7 +181,8 @@ impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Telemetry<'r, S, C,
             seq: 0,
             replay: None,
             replays: Deque::new(),
-            last_description_us: None,
+            next_description_us: 0,
+            describe_after_release_us: None,
             last_housekeeping_us: 0,
             now_us: 0,
             scratch: [0; MAX_PAYLOAD],
@@ -209,7 +213,7 @@ impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Telemetry<'r, S, C,
         self.record.clear();
         self.log.clear();
         self.counters = Counters::default();
-        self.last_description_us = None;
+        self.next_description_us = 0;
         self.event(now_us, EventKind::Armed);
     }
 
@@ -223,9 +227,12 @@ impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Telemetry<'r, S, C,
         }
     }
 
-    /// The store released (burn-bolt or breakwire input): the t = 0 marker.
+    /// The store released (burn-bolt or breakwire input): the t = 0 marker. The burn-bolt arc
+    /// can wipe out what is on the link at that moment, so the self-description goes again
+    /// 20 ms later.
     pub fn release(&mut self, now_us: u64) {
         self.event(now_us, EventKind::Release);
+        self.describe_after_release_us = Some(now_us.saturating_add(20_000));
     }
 
     fn event(&mut self, now_us: u64, kind: EventKind) {
@@ -332,11 +339,11 @@ impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Telemetry<'r, S, C,
                 self.cfg.sample_rate_hz = hz;
                 self.t0_us = now;
                 self.t0_index = self.next;
-                self.last_description_us = None;
+                self.next_description_us = 0;
                 self.event(now, EventKind::RateChanged { hz });
             }
             Command::SetRate { .. } => {}
-            // Requests queue up (eight at most; more are dropped and the ground asks again).
+            // Requests queue up (32 at most; more are dropped and the ground asks again).
             Command::Replay { from, count } => {
                 let _ = self.replays.push_back((from, count));
             }
@@ -431,15 +438,16 @@ impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Telemetry<'r, S, C,
     pub fn poll<W: Write<u8>>(&mut self, now_us: u64, link: &mut W) {
         self.now_us = self.now_us.max(now_us);
         // 1. The self-description: at arming and then about every second.
-        let due = self
-            .last_description_us
-            .is_none_or(|t| now_us.saturating_sub(t) >= self.cfg.description_every_us);
-        if due {
+        let after_release = self.describe_after_release_us.is_some_and(|t| now_us >= t);
+        if now_us >= self.next_description_us || after_release {
             let d = self.description();
             if let Some(len) = self.encode(now_us, Body::Description(d))
                 && self.queue(len)
             {
-                self.last_description_us = Some(now_us);
+                self.next_description_us = now_us.saturating_add(self.cfg.description_every_us);
+                if after_release {
+                    self.describe_after_release_us = None;
+                }
             }
         }
         // 2. Housekeeping.
@@ -493,6 +501,8 @@ impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Telemetry<'r, S, C,
                     break;
                 };
                 self.replay = Some((from, from.wrapping_add(count), from, 0));
+                // a replay also brings the self-description, in case that was lost too
+                self.next_description_us = 0;
             }
             let Some((next, end, from, missing)) = self.replay else {
                 break;

@@ -99,6 +99,7 @@ pub struct Assembly {
     description: Option<DescriptionInfo>,
     current: Option<usize>,
     last: Option<(u32, u64)>,
+    max_time_us: u64,
     pending: Vec<(u32, u64, Vec<i16>, usize, bool)>,
 }
 
@@ -220,10 +221,12 @@ impl Assembly {
                     self.restarts += 1;
                     self.epoch += 1;
                     self.current = None;
+                    self.max_time_us = 0;
                 }
             }
         }
         self.last = Some((g.seq, g.time_us));
+        self.max_time_us = self.max_time_us.max(g.time_us);
         match &g.content {
             Content::Description(d) => {
                 let changed = self.description.as_ref() != Some(d);
@@ -247,6 +250,13 @@ impl Assembly {
             ),
             Content::Event { sample, kind } => {
                 if *kind == EventKind::Armed {
+                    // A replay re-sends the Armed event of its range, with its original time:
+                    // that is not a new arming.
+                    // Firmware time only goes up within a run, so an Armed event older than
+                    // what this epoch has already seen is such a replay.
+                    if g.time_us < self.max_time_us {
+                        return;
+                    }
                     self.epoch += 1;
                     self.current = None;
                 }
@@ -279,6 +289,17 @@ impl Assembly {
             }
             Content::Command(_) => self.commands += 1,
         }
+    }
+
+    /// The index range (first, count) of sample sets held for want of a self-description.
+    pub fn undescribed_extent(&self) -> Option<(u64, u64)> {
+        let lo = self.pending.iter().map(|p| u64::from(p.0)).min()?;
+        let hi = self
+            .pending
+            .iter()
+            .map(|p| u64::from(p.0) + (p.2.len() / p.3.max(1)) as u64)
+            .max()?;
+        Some((lo, hi - lo))
     }
 
     /// The release event of an epoch, if one was received.

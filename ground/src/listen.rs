@@ -272,14 +272,20 @@ pub fn listen(
         if cfg.auto_replay
             && released
             && (disarmed || quiet)
-            && replay_rounds < 3
+            && replay_rounds < 8
             && last_replay.is_none_or(|t| t.elapsed() >= Duration::from_secs(2))
         {
-            let gaps: Vec<(u64, u64)> = asm
+            let mut gaps: Vec<(u64, u64)> = asm
                 .segments
                 .last()
                 .map(|s| s.gaps().iter().map(|g| (g.from, g.count)).collect())
                 .unwrap_or_default();
+            // no self-description got through: ask for everything (a replay brings one)
+            if asm.segments.is_empty()
+                && let Some((from, count)) = asm.undescribed_extent()
+            {
+                gaps.push((0, from + count));
+            }
             if !gaps.is_empty() {
                 for (from, count) in gaps {
                     pending_cmds.push(Command::Replay {

@@ -55,7 +55,7 @@ struct ListenArgs {
     /// Send SetRate (sample sets per second) once the port is open.
     #[arg(long, value_name = "HZ")]
     rate: Option<u32>,
-    /// After the drop, ask the firmware to replay every gap (up to three rounds).
+    /// After the drop, ask the firmware to replay every gap (up to eight rounds).
     #[arg(long)]
     auto_replay: bool,
     /// Ask the firmware to replay sample sets FROM..FROM+COUNT once the port is open

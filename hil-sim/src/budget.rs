@@ -15,6 +15,13 @@ pub struct Feed {
     next: usize,
 }
 
+impl Feed {
+    /// A feed of these sets, in order.
+    pub fn new(sets: Vec<[i16; 9]>) -> Feed {
+        Feed { sets, next: 0 }
+    }
+}
+
 impl SampleSource<9> for Feed {
     fn read(&mut self, out: &mut [i16; 9]) -> Result<(), Fault> {
         if let Some(s) = self.sets.get(self.next) {
@@ -30,15 +37,45 @@ pub fn layout_for(case: &Case) -> Layout {
     standard_9([case.store.xcg as f32, 0.0, -case.store.zcg as f32])
 }
 
-/// Truth at `rate_hz` sample instants over the case's duration, read through the sensor
-/// models of `layout`: one `[i16; 9]` per set. The trajectory is integrated at a step that
-/// divides the sample interval and is no coarser than the case's own.
-pub fn sensor_counts(
+/// A drop sampled at the firmware's sample instants: the truth rows (as `sim` writes them),
+/// each channel's true value, and what the sensor models make of it.
+pub struct Sampled {
+    /// Truth columns (name, scaling property), as `freedrop-hil sim` writes them.
+    pub columns: Vec<(String, freedrop_shared::scaling::Property)>,
+    /// Truth rows, one per sample set.
+    pub rows: Vec<Vec<f64>>,
+    /// Each channel's true value (engineering units) at each sample set.
+    pub truth: Vec<[f64; 9]>,
+    /// The counts the sensors put out.
+    pub counts: Vec<[i16; 9]>,
+}
+
+/// The true value of a nine-channel-layout channel in a sample.
+fn channel_truth(x: &crate::sim::Sample, name: &str) -> f64 {
+    match name {
+        "GAXMBBI" => x.ga_cg.x,
+        "GAYMBBI" => x.ga_cg.y,
+        "GAZMBBI" => x.ga_cg.z,
+        "PBBI" => x.state.w.x,
+        "QBBI" => x.state.w.y,
+        "RBBI" => x.state.w.z,
+        "GAXMBNI" => x.ga_points.first().map_or(0.0, |g| g.x),
+        "GAYMBNI" => x.ga_points.first().map_or(0.0, |g| g.y),
+        "GAZMBNI" => x.ga_points.first().map_or(0.0, |g| g.z),
+        _ => 0.0,
+    }
+}
+
+/// Sample a case's drop at `rate_hz` through the sensor models of `layout` (seeded). The
+/// trajectory is integrated at a step that divides the sample interval and is no coarser than
+/// the case's own, so every sample instant is an integration instant: the truth is exact to
+/// the integrator's accuracy, never interpolated.
+pub fn sample_drop(
     case: &Case,
     layout: &Layout,
     rate_hz: f64,
     seed: u64,
-) -> Result<Vec<[i16; 9]>, SimError> {
+) -> Result<Sampled, SimError> {
     let mut sim = Simulation::new(case)?;
     let interval = 1.0 / rate_hz;
     let k = (interval / case.simulation.dt).ceil().max(1.0);
@@ -50,7 +87,12 @@ pub fn sensor_counts(
         .map(|c| ChannelModel::new(c, rate_hz))
         .collect();
     let mut r = rng(seed);
-    let mut out = Vec::with_capacity(n as usize);
+    let mut out = Sampled {
+        columns: sim.columns(),
+        rows: vec![],
+        truth: vec![],
+        counts: vec![],
+    };
     for i in 0..n {
         if i > 0 {
             for _ in 0..steps_per_sample {
@@ -58,27 +100,32 @@ pub fn sensor_counts(
             }
         }
         let x = sim.sample();
-        let truth = |name: &str| -> f64 {
-            match name {
-                "GAXMBBI" => x.ga_cg.x,
-                "GAYMBBI" => x.ga_cg.y,
-                "GAZMBBI" => x.ga_cg.z,
-                "PBBI" => x.state.w.x,
-                "QBBI" => x.state.w.y,
-                "RBBI" => x.state.w.z,
-                "GAXMBNI" => x.ga_points.first().map_or(0.0, |g| g.x),
-                "GAYMBNI" => x.ga_points.first().map_or(0.0, |g| g.y),
-                "GAZMBNI" => x.ga_points.first().map_or(0.0, |g| g.z),
-                _ => 0.0,
-            }
-        };
+        let mut truth = [0.0; 9];
         let mut set = [0i16; 9];
-        for ((s, ch), m) in set.iter_mut().zip(layout.iter()).zip(models.iter_mut()) {
-            *s = m.read(i as f64 * interval, truth(ch.name), &mut r);
+        for (((s, tv), ch), m) in set
+            .iter_mut()
+            .zip(truth.iter_mut())
+            .zip(layout.iter())
+            .zip(models.iter_mut())
+        {
+            *tv = channel_truth(&x, ch.name);
+            *s = m.read(i as f64 * interval, *tv, &mut r);
         }
-        out.push(set);
+        out.rows.push(sim.values(&x));
+        out.truth.push(truth);
+        out.counts.push(set);
     }
     Ok(out)
+}
+
+/// Truth at `rate_hz` sample instants read through the sensor models: one `[i16; 9]` per set.
+pub fn sensor_counts(
+    case: &Case,
+    layout: &Layout,
+    rate_hz: f64,
+    seed: u64,
+) -> Result<Vec<[i16; 9]>, SimError> {
+    Ok(sample_drop(case, layout, rate_hz, seed)?.counts)
 }
 
 /// An unthrottled serial port that counts bytes.

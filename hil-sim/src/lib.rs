@@ -10,14 +10,18 @@
 //! - [`compare`]: two drops on a common time base (Section 3.2).
 //! - [`sensors`]: what each sensor reads (data rate, noise, quantisation, saturation).
 //! - [`budget`]: the link budget, with the firmware's sampling core linked in-process.
+//! - [`channel`]: the radio link (baud rate, bit errors, release burst, dropouts).
+//! - [`run`]: the whole chain — simulator, sensors, firmware, link, ground — against the truth.
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
 
 pub mod aero;
 pub mod budget;
+pub mod channel;
 pub mod compare;
 pub mod eom;
 pub mod geometry;
+pub mod run;
 pub mod sensors;
 pub mod sim;
 pub mod summary;

@@ -26,6 +26,82 @@ enum Command {
     Sim(SimArgs),
     /// Compare two drops on a common time base (Section 3.2: re-scaled 302 against 101).
     Compare(CompareArgs),
+    /// The whole chain: trajectory → sensors → firmware → link → ground, against the truth.
+    Run(RunArgs),
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum EncodingArg {
+    Raw,
+    Compressed,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum TargetArg {
+    /// The firmware core linked into this program.
+    Inproc,
+}
+
+#[derive(Args)]
+struct RunArgs {
+    /// Built-in case by Table 1 run number (use the 200-series model-scale runs).
+    #[arg(long, conflicts_with = "case", required_unless_present = "case")]
+    run: Option<String>,
+    /// Case file (TOML).
+    #[arg(long, value_name = "FILE.toml")]
+    case: Option<PathBuf>,
+    /// Where the firmware runs (QEMU and a real board come with issue #5).
+    #[arg(long, value_enum, default_value = "inproc")]
+    target: TargetArg,
+    /// Sample sets per second.
+    #[arg(long, default_value = "2000", value_parser = positive)]
+    rate: f64,
+    /// Block encoding.
+    #[arg(long, value_enum, default_value = "compressed")]
+    encoding: EncodingArg,
+    /// Sample sets per block.
+    #[arg(long, default_value = "64", value_parser = clap::value_parser!(u16).range(1..=128))]
+    block: u16,
+    /// Link baud rate.
+    #[arg(long, default_value = "921600")]
+    baud: u32,
+    /// Link bit error rate.
+    #[arg(long, default_value = "0")]
+    ber: f64,
+    /// Garbage burst at release, s (the burn-bolt arc).
+    #[arg(long, default_value = "0")]
+    burst: f64,
+    /// A link dropout START:DURATION, s (repeatable).
+    #[arg(long, value_parser = dropout)]
+    dropout: Vec<(f64, f64)>,
+    /// After the drop, ask the firmware to replay every gap.
+    #[arg(long)]
+    replay: bool,
+    /// Seed of the sensor noise and the link faults.
+    #[arg(long, default_value = "1")]
+    seed: u64,
+    /// Output directory (default: out/run-<RUN>).
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+}
+
+fn dropout(s: &str) -> Result<(f64, f64), String> {
+    let (a, b) = s
+        .split_once(':')
+        .ok_or_else(|| format!("`{s}` is not START:DURATION"))?;
+    Ok((positive_or_zero(a)?, positive(b)?))
+}
+
+fn positive_or_zero(s: &str) -> Result<f64, String> {
+    let x: f64 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{s}` is not a number"))?;
+    if x.is_finite() && x >= 0.0 {
+        Ok(x)
+    } else {
+        Err(format!("`{s}` must be a finite number ≥ 0"))
+    }
 }
 
 #[derive(Args)]
@@ -173,11 +249,136 @@ fn run_compare(a: CompareArgs) -> Result<(), Failure> {
     Ok(())
 }
 
+fn run_chain(a: RunArgs) -> Result<(), Failure> {
+    use freedrop_hil::channel::LinkSpec;
+    use freedrop_hil::run::{RunConfig, run_inproc, summarise};
+    let c = match (&a.run, &a.case) {
+        (Some(r), _) => case::builtin(r)?,
+        (None, Some(p)) => Case::from_file(p)?,
+        (None, None) => {
+            return Err(Failure {
+                message: "give --run N or --case FILE.toml".into(),
+                code: 2,
+            });
+        }
+    };
+    if !(0.0..=0.5).contains(&a.ber) {
+        return Err(Failure {
+            message: format!("--ber {} must be between 0 and 0.5", a.ber),
+            code: 2,
+        });
+    }
+    let TargetArg::Inproc = a.target;
+    let cfg = RunConfig {
+        rate_hz: a.rate,
+        encoding: match a.encoding {
+            EncodingArg::Raw => freedrop_shared::wire::Encoding::Raw,
+            EncodingArg::Compressed => freedrop_shared::wire::Encoding::Rice,
+        },
+        block_len: a.block,
+        link: LinkSpec {
+            baud: a.baud,
+            ber: a.ber,
+            burst_s: a.burst,
+            dropouts: a.dropout.clone(),
+            seed: a.seed,
+        },
+        replay: a.replay,
+        seed: a.seed,
+    };
+    let dir = a
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(format!("out/run-{}", c.run)));
+    let bar = indicatif::ProgressBar::new(1);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} sets")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    bar.set_message(format!("run {}", c.run));
+    let started = std::time::Instant::now();
+    let out = run_inproc(&c, &cfg, |done, total| {
+        bar.set_length(total);
+        bar.set_position(done);
+    })?;
+    bar.finish_and_clear();
+    let wall = started.elapsed().as_secs_f64();
+    let werr = |e: std::io::Error| Failure {
+        message: format!("cannot write into {}: {e}", dir.display()),
+        code: 1,
+    };
+    std::fs::create_dir_all(&dir).map_err(werr)?;
+    // truth.csv, as `sim` writes it, at the sample instants
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record(out.sampled.columns.iter().map(|c| c.0.as_str()))
+        .map_err(|e| werr(e.into()))?;
+    for row in &out.sampled.rows {
+        w.write_record(row.iter().map(|v| format!("{v}")))
+            .map_err(|e| werr(e.into()))?;
+    }
+    std::fs::write(
+        dir.join("truth.csv"),
+        w.into_inner().map_err(|e| werr(e.into_error()))?,
+    )
+    .map_err(werr)?;
+    std::fs::write(dir.join("capture.bin"), &out.capture).map_err(werr)?;
+    freedrop_ground::decode::write_outputs(&dir, "capture.bin", &out.deframer, &out.assembly)
+        .map_err(|e| Failure {
+            message: e.to_string(),
+            code: 1,
+        })?;
+    let s = summarise(&c, &cfg, &out);
+    std::fs::write(
+        dir.join("summary.json"),
+        serde_json::to_vec_pretty(&s).unwrap_or_default(),
+    )
+    .map_err(werr)?;
+    let drop_s = out.sampled.counts.len() as f64 / cfg.rate_hz;
+    println!(
+        "run {} in-process, {} sets/s {}: {} sets sent, {} received, {} lost, {} replayed, {} count mismatches",
+        s.run,
+        s.rate_hz,
+        s.encoding,
+        s.sets_sent,
+        s.sets_received,
+        s.sets_lost,
+        s.sets_replayed,
+        s.count_mismatches
+    );
+    println!(
+        "link {} baud: {:.0} B/s ({:.1} %), {} bits flipped, {} burst bytes, {} dropout bytes; frames {} good, {} rejected",
+        s.baud,
+        s.link_bytes_per_s,
+        s.link_usage_percent,
+        s.bits_flipped,
+        s.burst_bytes,
+        s.dropout_bytes,
+        s.frames_good,
+        s.frames_bad
+    );
+    println!("CHANNEL    N      MEAN ERR     RMS ERR      MAX ERR   SATURATED");
+    for ch in &s.channels {
+        println!(
+            "{:<9} {:>6} {:>12.5} {:>11.5} {:>12.5} {:>9}",
+            ch.name, ch.n, ch.mean, ch.rms, ch.max_abs, ch.saturated
+        );
+    }
+    println!(
+        "{:.3} s of drop in {:.2} s of wall time (real-time factor {:.3}); outputs in {}",
+        drop_s,
+        wall,
+        wall / drop_s,
+        dir.display()
+    );
+    Ok(())
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Sim(a) => run_sim(a),
         Command::Compare(a) => run_compare(a),
+        Command::Run(a) => run_chain(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,336 @@
+//! The whole chain in one run (the main job): the trajectory model drives the sensor models,
+//! the firmware's own sampling core (linked in-process) samples and streams, the link model
+//! carries the bytes, the ground decoder decodes them — and every figure is compared with the
+//! truth.
+use crate::budget::{Feed, Sampled, layout_for, sample_drop};
+use crate::channel::{Channel, LinkSpec, Uart};
+use crate::sim::SimError;
+use freedrop_firmware::layout::Layout;
+use freedrop_firmware::record::Record;
+use freedrop_firmware::telemetry::{Config, Counters, Telemetry};
+use freedrop_ground::assemble::Assembly;
+use freedrop_ground::case::Case;
+use freedrop_ground::decode::decode_bytes;
+use freedrop_ground::deframe::Deframer;
+use freedrop_shared::wire::{Command, Encoding};
+use serde::Serialize;
+
+/// Settings of a run.
+#[derive(Clone, Debug)]
+pub struct RunConfig {
+    /// Sample sets per second.
+    pub rate_hz: f64,
+    /// Block encoding.
+    pub encoding: Encoding,
+    /// Sets per block.
+    pub block_len: u16,
+    /// The link.
+    pub link: LinkSpec,
+    /// After the drop, ask the firmware to replay every gap (up to eight rounds).
+    pub replay: bool,
+    /// Seed of the sensor noise.
+    pub seed: u64,
+}
+
+/// Everything a run produced.
+pub struct RunOutput {
+    /// The truth and the sensor counts.
+    pub sampled: Sampled,
+    /// The channel table.
+    pub layout: Layout,
+    /// The bytes the ground received.
+    pub capture: Vec<u8>,
+    /// The decoder's view.
+    pub deframer: Deframer,
+    /// The decoded data.
+    pub assembly: Assembly,
+    /// The firmware's counters.
+    pub counters: Counters,
+    /// Bytes the firmware's UART sent.
+    pub bytes_sent: usize,
+    /// Of which during the drop (before disarming).
+    pub live_bytes: usize,
+    /// The channel's fault counts (bits flipped, burst bytes, dropped bytes).
+    pub faults: (u64, u64, u64),
+    /// Replay rounds done.
+    pub replay_rounds: u32,
+    /// Model time the run took, s (drop, drain and replays).
+    pub model_time_s: f64,
+}
+
+/// Run a case through the chain with the firmware in-process. `progress(done, total)` is
+/// called as sample sets go.
+pub fn run_inproc(
+    case: &Case,
+    cfg: &RunConfig,
+    mut progress: impl FnMut(u64, u64),
+) -> Result<RunOutput, SimError> {
+    let layout = layout_for(case);
+    let sampled = sample_drop(case, &layout, cfg.rate_hz, cfg.seed)?;
+    let n = sampled.counts.len() as u64;
+    let mut record: Box<Record<9, 5120>> = Box::default();
+    let fw = Config {
+        model_id: "TANK600",
+        sample_rate_hz: cfg.rate_hz as u32,
+        block_len: cfg.block_len,
+        encoding: cfg.encoding,
+        description_every_us: 1_000_000,
+        housekeeping_every_us: 1_000_000,
+    };
+    let mut t = Telemetry::new(
+        Feed::new(sampled.counts.clone()),
+        layout.clone(),
+        fw,
+        &mut record,
+    );
+    let mut uart = Uart::new(cfg.link.baud);
+    let mut channel = Channel::new(cfg.link.clone());
+    let dt_us = 1e6 / cfg.rate_hz;
+    t.arm(0);
+    for i in 0..n {
+        let now = (i as f64 * dt_us).round() as u64;
+        if i == 0 {
+            // the trajectory starts at release: the burn bolt fires as sampling starts
+            t.release(now);
+            channel.release(0.0);
+        }
+        t.tick(now);
+        uart.advance(now as f64 * 1e-6);
+        t.poll(now, &mut uart);
+        channel.carry(&uart);
+        if i % 256 == 0 {
+            progress(i, n);
+        }
+    }
+    progress(n, n);
+    let live_bytes = uart.sent.len();
+    t.disarm();
+    let mut now = (n as f64 * dt_us) as u64;
+    let drain = |t: &mut Telemetry<'_, Feed, 9, 5120>,
+                 uart: &mut Uart,
+                 channel: &mut Channel,
+                 now: &mut u64| {
+        // poll every 100 µs until nothing has moved for 50 ms of model time
+        let mut idle = 0;
+        while idle < 500 {
+            let before = uart.sent.len();
+            *now += 100;
+            uart.advance(*now as f64 * 1e-6);
+            t.poll(*now, uart);
+            channel.carry(uart);
+            idle = if uart.sent.len() == before && t.tx_pending() == 0 {
+                idle + 1
+            } else {
+                0
+            };
+        }
+    };
+    drain(&mut t, &mut uart, &mut channel, &mut now);
+    let mut rounds = 0;
+    while cfg.replay && rounds < 8 {
+        let (_, a) = decode_bytes(&channel.received);
+        let mut gaps: Vec<(u64, u64)> = a
+            .segments
+            .last()
+            .map(|s| s.gaps().iter().map(|g| (g.from, g.count)).collect())
+            .unwrap_or_default();
+        // no self-description got through: ask for everything (a replay brings one)
+        if a.segments.is_empty()
+            && let Some(all) = a.undescribed_extent()
+        {
+            gaps.push((0, all.0 + all.1));
+        }
+        if gaps.is_empty() {
+            break;
+        }
+        if std::env::var_os("FREEDROP_DEBUG").is_some() {
+            eprintln!(
+                "round {rounds}: {} gaps, {} sets; bytes so far {}; segments {:?} restarts {}",
+                gaps.len(),
+                gaps.iter().map(|g| g.1).sum::<u64>(),
+                uart.sent.len(),
+                a.segments
+                    .iter()
+                    .map(|s| (s.epoch, s.span(), s.len()))
+                    .collect::<Vec<_>>(),
+                a.restarts
+            );
+        }
+        for (from, count) in gaps {
+            t.command(Command::Replay {
+                from: from as u32,
+                count: count as u32,
+            });
+        }
+        drain(&mut t, &mut uart, &mut channel, &mut now);
+        rounds += 1;
+    }
+    let counters = t.counters;
+    drop(t);
+    let (deframer, assembly) = decode_bytes(&channel.received);
+    Ok(RunOutput {
+        sampled,
+        layout,
+        bytes_sent: uart.sent.len(),
+        live_bytes,
+        faults: (
+            channel.flipped_bits,
+            channel.burst_bytes,
+            channel.dropped_bytes,
+        ),
+        capture: channel.received,
+        deframer,
+        assembly,
+        counters,
+        replay_rounds: rounds,
+        model_time_s: now as f64 * 1e-6,
+    })
+}
+
+/// Error of one channel's decoded values against the truth.
+#[derive(Clone, Debug, Serialize)]
+pub struct ChannelError {
+    /// Column name.
+    pub name: String,
+    /// Samples compared.
+    pub n: usize,
+    /// Mean of decoded − truth.
+    pub mean: f64,
+    /// RMS of decoded − truth.
+    pub rms: f64,
+    /// Largest |decoded − truth|.
+    pub max_abs: f64,
+    /// Samples flagged saturated.
+    pub saturated: usize,
+}
+
+/// summary.json.
+#[derive(Clone, Debug, Serialize)]
+pub struct Summary {
+    /// Run.
+    pub run: String,
+    /// Where the firmware ran.
+    pub target: String,
+    /// Sample sets per second.
+    pub rate_hz: f64,
+    /// Encoding.
+    pub encoding: String,
+    /// Sets the firmware sampled.
+    pub sets_sent: u64,
+    /// Sets the ground decoded.
+    pub sets_received: u64,
+    /// Sets missing after the run.
+    pub sets_lost: u64,
+    /// Sets that arrived by replay.
+    pub sets_replayed: u64,
+    /// Sets the firmware could not send live (its own count).
+    pub sets_unsent_live: u32,
+    /// Decoded counts different from the firmware's (must be 0).
+    pub count_mismatches: u64,
+    /// Replay rounds.
+    pub replay_rounds: u32,
+    /// Baud rate.
+    pub baud: u32,
+    /// Bytes the firmware sent.
+    pub bytes_sent: usize,
+    /// Bytes the ground received.
+    pub bytes_received: usize,
+    /// Mean link use during the drop (replays after it not counted), bytes/s.
+    pub link_bytes_per_s: f64,
+    /// That as a share of the link's capacity, %.
+    pub link_usage_percent: f64,
+    /// Bits flipped by the channel.
+    pub bits_flipped: u64,
+    /// Bytes replaced by the release burst.
+    pub burst_bytes: u64,
+    /// Bytes lost in dropouts.
+    pub dropout_bytes: u64,
+    /// Frames decoded / rejected.
+    pub frames_good: u64,
+    /// Rejected pieces.
+    pub frames_bad: u64,
+    /// Per channel.
+    pub channels: Vec<ChannelError>,
+}
+
+/// Compare what the ground decoded with the truth and the firmware's counts.
+pub fn summarise(case: &Case, cfg: &RunConfig, out: &RunOutput) -> Summary {
+    let seg = out.assembly.segments.first();
+    let mut mismatches = 0u64;
+    let mut acc: Vec<(usize, f64, f64, f64, usize)> = vec![(0, 0.0, 0.0, 0.0, 0); out.layout.len()];
+    if let Some(seg) = seg {
+        for (idx, counts) in seg.iter() {
+            let Some((fw, truth)) = out
+                .sampled
+                .counts
+                .get(idx as usize)
+                .zip(out.sampled.truth.get(idx as usize))
+            else {
+                mismatches += 1;
+                continue;
+            };
+            for (c, ((&got, &want), ch)) in counts
+                .iter()
+                .zip(fw.iter())
+                .zip(out.layout.iter())
+                .enumerate()
+            {
+                if got != want {
+                    mismatches += 1;
+                }
+                let v = f64::from(ch.offset) + f64::from(ch.scale) * f64::from(got);
+                let e = v - truth[c];
+                let a = &mut acc[c];
+                a.0 += 1;
+                a.1 += e;
+                a.2 += e * e;
+                a.3 = a.3.max(e.abs());
+                if got.unsigned_abs() >= ch.saturation.unsigned_abs() {
+                    a.4 += 1;
+                }
+            }
+        }
+    }
+    let drop_s = out.sampled.counts.len() as f64 / cfg.rate_hz;
+    let channels = out
+        .layout
+        .iter()
+        .zip(acc)
+        .map(|(ch, (n, s, s2, m, sat))| ChannelError {
+            name: ch.name.to_string(),
+            n,
+            mean: if n > 0 { s / n as f64 } else { 0.0 },
+            rms: if n > 0 { (s2 / n as f64).sqrt() } else { 0.0 },
+            max_abs: m,
+            saturated: sat,
+        })
+        .collect();
+    let bytes_per_s = out.live_bytes as f64 / drop_s.max(1e-9);
+    Summary {
+        run: case.run.clone(),
+        target: "inproc".into(),
+        rate_hz: cfg.rate_hz,
+        encoding: match cfg.encoding {
+            Encoding::Raw => "raw".into(),
+            Encoding::Rice => "compressed".into(),
+        },
+        sets_sent: u64::from(out.counters.sampled),
+        sets_received: seg.map_or(0, |s| s.len() as u64),
+        sets_lost: seg.map_or(0, |s| s.gaps().iter().map(|g| g.count).sum()),
+        sets_replayed: seg.map_or(0, |s| s.replayed_sets),
+        sets_unsent_live: out.counters.unsent,
+        count_mismatches: mismatches,
+        replay_rounds: out.replay_rounds,
+        baud: cfg.link.baud,
+        bytes_sent: out.bytes_sent,
+        bytes_received: out.capture.len(),
+        link_bytes_per_s: bytes_per_s,
+        link_usage_percent: 100.0 * bytes_per_s / (f64::from(cfg.link.baud) / 10.0),
+        bits_flipped: out.faults.0,
+        burst_bytes: out.faults.1,
+        dropout_bytes: out.faults.2,
+        frames_good: out.deframer.stats.frames_good,
+        frames_bad: out.deframer.stats.frames_bad,
+        channels,
+    }
+}
