@@ -1,0 +1,122 @@
+//! The main job end to end, in-process (issue #7): the trajectory model drives the sensor
+//! models, the firmware core samples and streams, the link carries the bytes, the ground
+//! decodes — checked against the truth and the firmware's own counts.
+use freedrop_ground::case::builtin;
+use freedrop_hil::channel::LinkSpec;
+use freedrop_hil::run::{RunConfig, run_inproc, summarise};
+use freedrop_hil::sensors::{ADXL001_500, ADXRS649};
+use freedrop_shared::wire::Encoding;
+
+fn cfg(rate: f64, link: LinkSpec, replay: bool) -> RunConfig {
+    RunConfig {
+        rate_hz: rate,
+        encoding: Encoding::Rice,
+        block_len: 64,
+        link,
+        replay,
+        seed: 11,
+    }
+}
+
+#[test]
+fn runs_204_and_206_on_a_clean_link() {
+    for run in ["204", "206"] {
+        let case = builtin(run).unwrap();
+        let c = cfg(10_000.0, LinkSpec::default(), false);
+        let out = run_inproc(&case, &c, |_, _| {}).unwrap();
+        let s = summarise(&case, &c, &out);
+        // every sample received, each equal to the firmware's count (so its engineering value is
+        // the count times the calibration the stream carried)
+        assert_eq!(s.sets_sent, 2581, "{run}");
+        assert_eq!(s.sets_received, 2581, "{run}");
+        assert_eq!(
+            (s.sets_lost, s.count_mismatches, s.frames_bad),
+            (0, 0, 0),
+            "{run}"
+        );
+        // The analog channels differ from the truth only by the modelled noise and the
+        // quantisation: RMS error = √(σ² + q²/12), σ = density·√(fs/2) (bandwidth-limited).
+        for ch in &s.channels {
+            let (noise, scale) = match ch.name.as_str() {
+                "PBBI" | "QBBI" | "RBBI" => (ADXRS649, out.layout[4].scale),
+                "GAXMBNI" | "GAYMBNI" | "GAZMBNI" => (ADXL001_500, out.layout[6].scale),
+                _ => continue,
+            };
+            let sigma = noise.density * noise.bandwidth_hz.min(5_000.0).sqrt();
+            let q = f64::from(scale);
+            let want = (sigma * sigma + q * q / 12.0).sqrt();
+            let n = ch.n as f64;
+            // the RMS of n samples estimates the true one to about 1/√(2n) (1.4 % here): ±6 %
+            assert!(
+                (ch.rms / want - 1.0).abs() < 0.06,
+                "{run} {}: RMS error {} against {want}",
+                ch.name,
+                ch.rms
+            );
+            // no bias: the mean within four standard errors of zero
+            assert!(
+                ch.mean.abs() < 4.0 * want / n.sqrt(),
+                "{run} {}: mean error {}",
+                ch.name,
+                ch.mean
+            );
+            assert_eq!(ch.saturated, 0);
+        }
+    }
+}
+
+#[test]
+fn replay_restores_every_frame_lost_to_bit_errors_and_the_release_burst() {
+    let case = builtin("204").unwrap();
+    for seed in [1, 2, 3] {
+        let link = LinkSpec {
+            baud: 921_600,
+            ber: 1e-4,
+            burst_s: 0.005,
+            dropouts: vec![],
+            seed,
+        };
+        let without = cfg(10_000.0, link.clone(), false);
+        let out = run_inproc(&case, &without, |_, _| {}).unwrap();
+        let lost = summarise(&case, &without, &out);
+        assert!(
+            lost.frames_bad > 0 && lost.burst_bytes > 400,
+            "seed {seed}: the faults happened"
+        );
+        let with = cfg(10_000.0, link, true);
+        let out = run_inproc(&case, &with, |_, _| {}).unwrap();
+        let s = summarise(&case, &with, &out);
+        assert_eq!(
+            s.sets_received, 2581,
+            "seed {seed}: {} lost after {} rounds",
+            s.sets_lost, s.replay_rounds
+        );
+        assert_eq!(s.count_mismatches, 0);
+        assert!(s.sets_replayed > 0);
+    }
+}
+
+#[test]
+fn a_dropout_is_a_gap_and_the_replay_fills_it() {
+    let case = builtin("204").unwrap();
+    let link = LinkSpec {
+        baud: 921_600,
+        ber: 0.0,
+        burst_s: 0.0,
+        dropouts: vec![(0.1, 0.05)],
+        seed: 4,
+    };
+    let c = cfg(2_000.0, link.clone(), false);
+    let s = summarise(&case, &c, &run_inproc(&case, &c, |_, _| {}).unwrap());
+    // 50 ms at 2,000 sets/s spans a 32 ms block or two: whole blocks are lost
+    assert!(
+        s.sets_lost >= 64 && s.sets_lost <= 3 * 64 && s.sets_lost.is_multiple_of(64),
+        "{}",
+        s.sets_lost
+    );
+    assert!(s.dropout_bytes > 0);
+    let c = cfg(2_000.0, link, true);
+    let s = summarise(&case, &c, &run_inproc(&case, &c, |_, _| {}).unwrap());
+    assert_eq!(s.sets_lost, 0);
+    assert_eq!(s.sets_received, 516);
+}
