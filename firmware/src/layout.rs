@@ -111,6 +111,28 @@ pub fn standard_9(nose: [f32; 3]) -> Layout {
     l
 }
 
+/// Table 1's run 205 layout, "accelerometers at nose instead of CG": the ADXL375 triad at
+/// the nose (GAXMBNI…), the gyros, and the ±500 g analog triad at the cg (GAXMBBI…).
+pub fn nose_9(nose: [f32; 3]) -> Layout {
+    let mut l = Layout::new();
+    for (i, c) in standard_9(nose).iter().enumerate() {
+        let mut c = *c;
+        match i {
+            0..=2 => {
+                c.name = ["GAXMBNI", "GAYMBNI", "GAZMBNI"][i];
+                c.location = nose;
+            }
+            6..=8 => {
+                c.name = ["GAXMBBI", "GAYMBBI", "GAZMBBI"][i - 6];
+                c.location = [0.0; 3];
+            }
+            _ => {}
+        }
+        let _ = l.push(c);
+    }
+    l
+}
+
 /// The gyro-free layout: single-axis ±500 g accelerometers at the nose (N) and tail (T)
 /// stations measuring Y_B and Z_B, and on either side of the body (L, R) at the cg's station
 /// measuring Z_B. `nose_x`, `tail_x` are the stations relative to the cg (ft, tail negative),

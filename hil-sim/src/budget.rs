@@ -3,10 +3,10 @@
 //! through the sensor models, packed and framed exactly as the board does it.
 use crate::sensors::{ChannelModel, rng};
 use crate::sim::{SimError, Simulation};
-use freedrop_firmware::layout::{Layout, standard_9};
+use freedrop_firmware::layout::{Layout, nose_9, standard_9};
 use freedrop_firmware::record::Record;
 use freedrop_firmware::telemetry::{Config, Fault, SampleSource, Telemetry};
-use freedrop_ground::case::Case;
+use freedrop_ground::case::{AccelLocation, Case};
 use freedrop_shared::wire::Encoding;
 
 /// Counts fed to the firmware from a precomputed list.
@@ -32,9 +32,14 @@ impl SampleSource<9> for Feed {
     }
 }
 
-/// The nine-channel layout for a case: the nose accelerometer at the nose tip.
+/// The nine-channel layout for a case, its nose channels at the nose tip: the standard one,
+/// or with the ADXL375 triad at the nose when the case puts the accelerometers there (run 205).
 pub fn layout_for(case: &Case) -> Layout {
-    standard_9([case.store.xcg as f32, 0.0, -case.store.zcg as f32])
+    let nose = [case.store.xcg as f32, 0.0, -case.store.zcg as f32];
+    match case.sensors.accel {
+        AccelLocation::Cg => standard_9(nose),
+        AccelLocation::Nose => nose_9(nose),
+    }
 }
 
 /// A drop sampled at the firmware's sample instants: the truth rows (as `sim` writes them),

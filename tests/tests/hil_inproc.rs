@@ -120,3 +120,48 @@ fn a_dropout_is_a_gap_and_the_replay_fills_it() {
     assert_eq!(s.sets_lost, 0);
     assert_eq!(s.sets_received, 516);
 }
+
+#[test]
+fn run_205_flags_saturation_where_the_truth_exceeds_the_range() {
+    // Run 205 puts the accelerometers at the nose: the ADXL375 (±200 g) sees about 395 g there.
+    let case = builtin("205").unwrap();
+    let c = cfg(10_000.0, LinkSpec::default(), false);
+    let out = run_inproc(&case, &c, |_, _| {}).unwrap();
+    let seg = &out.assembly.segments[0];
+    assert_eq!(out.layout[0].name, "GAXMBNI");
+    let ch = &out.layout[0];
+    let full_scale = f64::from(ch.scale) * f64::from(ch.saturation);
+    let truth: Vec<f64> = out.sampled.truth.iter().map(|t| t[0]).collect();
+    let (mut compared, mut flagged_total) = (0, 0);
+    for (idx, counts) in seg.iter() {
+        let i = idx as usize;
+        let flagged = counts[0].unsigned_abs() >= ch.saturation.unsigned_abs();
+        flagged_total += usize::from(flagged);
+        // The part updates at 3,200 Hz and holds in between (up to 3 sample intervals at
+        // 10,000 sets/s), and its noise is 0.2 g: judge every sample but those next to a
+        // crossing of full scale or within 1 g of it.
+        let near = truth[i.saturating_sub(4)..(i + 2).min(truth.len())]
+            .iter()
+            .any(|t| (t.abs() - full_scale).signum() != (truth[i].abs() - full_scale).signum())
+            || (truth[i].abs() - full_scale).abs() < 1.0;
+        if near {
+            continue;
+        }
+        compared += 1;
+        assert_eq!(
+            flagged,
+            truth[i].abs() > full_scale,
+            "set {idx}: truth {} g, count {}",
+            truth[i],
+            counts[0]
+        );
+    }
+    assert!(
+        flagged_total > 100,
+        "the nose accelerometer saturates in the tumble"
+    );
+    assert!(compared as f64 > 0.95 * seg.len() as f64);
+    // the decoder's own flag column agrees with the counts
+    let s = summarise(&case, &c, &out);
+    assert_eq!(s.channels[0].saturated, flagged_total);
+}
