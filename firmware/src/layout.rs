@@ -115,18 +115,20 @@ pub fn standard_9(nose: [f32; 3]) -> Layout {
 /// the nose (GAXMBNI…), the gyros, and the ±500 g analog triad at the cg (GAXMBBI…).
 pub fn nose_9(nose: [f32; 3]) -> Layout {
     let mut l = Layout::new();
-    for (i, c) in standard_9(nose).iter().enumerate() {
+    for c in standard_9(nose).iter() {
         let mut c = *c;
-        match i {
-            0..=2 => {
-                c.name = ["GAXMBNI", "GAYMBNI", "GAZMBNI"][i];
-                c.location = nose;
-            }
-            6..=8 => {
-                c.name = ["GAXMBBI", "GAYMBBI", "GAZMBBI"][i - 6];
-                c.location = [0.0; 3];
-            }
-            _ => {}
+        let swapped = match c.name {
+            "GAXMBBI" => Some(("GAXMBNI", nose)),
+            "GAYMBBI" => Some(("GAYMBNI", nose)),
+            "GAZMBBI" => Some(("GAZMBNI", nose)),
+            "GAXMBNI" => Some(("GAXMBBI", [0.0; 3])),
+            "GAYMBNI" => Some(("GAYMBBI", [0.0; 3])),
+            "GAZMBNI" => Some(("GAZMBBI", [0.0; 3])),
+            _ => None,
+        };
+        if let Some((name, at)) = swapped {
+            c.name = name;
+            c.location = at;
         }
         let _ = l.push(c);
     }
