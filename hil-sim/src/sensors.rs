@@ -3,9 +3,9 @@
 //! noise density over its bandwidth, quantisation by the channel's calibration, saturation at
 //! the channel's full scale.
 //!
-//! This is the first cut the link budget needs (issue #4); bias, scale-factor error,
-//! cross-axis sensitivity, misalignment and timing jitter come with the HIL sensor models
-//! (issue #7).
+//! This is the first cut the link budget and the in-process HIL run need; bias and its
+//! instability, scale-factor error, cross-axis sensitivity, misalignment, a low-pass response
+//! and timing jitter, each a case setting, are still to come (issue #7).
 use freedrop_shared::wire::Channel;
 use rand::SeedableRng;
 use rand::rngs::StdRng;
@@ -22,11 +22,12 @@ pub struct PartNoise {
     pub output_rate_hz: Option<f64>,
 }
 
-/// ADXL375 (Analog Devices data sheet): noise density 5 mg/√Hz typical; at 3,200 Hz output
-/// data rate its bandwidth is 1,600 Hz.
+/// ADXL375 (Analog Devices data sheet, Rev. B): "bandwidth of up to 1 kHz", output data rate
+/// 3,200 Hz; noise density taken as 5 mg/√Hz (to be checked against the data sheet's noise
+/// table; issue #7 makes every figure a case setting).
 pub const ADXL375: PartNoise = PartNoise {
     density: 0.005,
-    bandwidth_hz: 1600.0,
+    bandwidth_hz: 1000.0,
     output_rate_hz: Some(3200.0),
 };
 /// ADXRS649 (Analog Devices data sheet): rate noise density 0.25 °/s/√Hz typical, in rad/s;

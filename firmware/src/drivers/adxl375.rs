@@ -1,5 +1,5 @@
-//! ADXL375 (Analog Devices, data sheet Rev. B): ±200 g three-axis accelerometer, 13-bit,
-//! 49 mg/LSB typical, output data rate up to 3,200 Hz, SPI mode 3 up to 5 MHz.
+//! ADXL375 (Analog Devices, data sheet Rev. B): ±200 g three-axis accelerometer, sensitivity
+//! 20.5 LSB/g typical (18.4–22.6), output data rate up to 3,200 Hz, SPI mode 3 up to 5 MHz.
 //!
 //! Registers used: DEVID 0x00 (reads 0xE5), BW_RATE 0x2C (rate code 0x0F = 3,200 Hz),
 //! POWER_CTL 0x2D (0x08 = measure), DATA_FORMAT 0x31 (0x0B: 4-wire SPI, right-justified, the
@@ -24,8 +24,9 @@ pub const DATAX0: u8 = 0x32;
 pub const READ: u8 = 0x80;
 /// Multi-byte bit of the address byte.
 pub const MULTI: u8 = 0x40;
-/// Scale, g per LSB (typical).
-pub const SCALE_G: f32 = 0.049;
+/// Scale, g per LSB: 1/20.5 LSB/g, the data sheet's typical sensitivity (a flight unit's own
+/// calibration replaces it in the channel table).
+pub const SCALE_G: f32 = 1.0 / 20.5;
 /// Full-scale counts (13-bit signed): readings at ±4095 are saturated.
 pub const SATURATION: i16 = 4095;
 
