@@ -169,17 +169,7 @@ fn replay_range(s: &str) -> Result<(u32, u32), String> {
     Ok((from, count))
 }
 
-fn positive(s: &str) -> Result<f64, String> {
-    let x: f64 = s
-        .trim()
-        .parse()
-        .map_err(|_| format!("`{s}` is not a number"))?;
-    if x.is_finite() && x > 0.0 {
-        Ok(x)
-    } else {
-        Err(format!("`{s}` must be a finite number greater than 0"))
-    }
-}
+use freedrop_ground::units::parse_positive as positive;
 
 /// A failure, and whether it was the user's input (exit 2) or something else (exit 1).
 struct Failure {

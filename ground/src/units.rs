@@ -172,6 +172,20 @@ pub fn parse_ratio(text: &str) -> Result<f64, String> {
     }
 }
 
+/// Parse a finite number greater than zero (command-line values such as a Q ratio or a
+/// duration).
+pub fn parse_positive(s: &str) -> Result<f64, String> {
+    let x: f64 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{s}` is not a number"))?;
+    if x.is_finite() && x > 0.0 {
+        Ok(x)
+    } else {
+        Err(format!("`{s}` must be a finite number greater than 0"))
+    }
+}
+
 /// A case-file value: a number or a string with a unit.
 #[derive(Deserialize)]
 #[serde(untagged)]

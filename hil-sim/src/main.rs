@@ -139,17 +139,7 @@ struct SimArgs {
     summary: bool,
 }
 
-fn positive(s: &str) -> Result<f64, String> {
-    let x: f64 = s
-        .trim()
-        .parse()
-        .map_err(|_| format!("`{s}` is not a number"))?;
-    if x.is_finite() && x > 0.0 {
-        Ok(x)
-    } else {
-        Err(format!("`{s}` must be a finite number greater than 0"))
-    }
-}
+use freedrop_ground::units::parse_positive as positive;
 
 struct Failure {
     message: String,
