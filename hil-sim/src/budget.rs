@@ -1,7 +1,7 @@
 //! The link budget: bytes on the wire per sample set for a simulated drop, with the firmware's
 //! own sampling core linked in-process — the simulator's truth at each sample instant, read
 //! through the sensor models, packed and framed exactly as the board does it.
-use crate::sensors::{ChannelModel, rng};
+use crate::sensors::{ChannelModel, Input, rng};
 use crate::sim::{SimError, Simulation};
 use freedrop_firmware::layout::{Layout, nose_9, standard_9};
 use freedrop_firmware::record::Record;
@@ -89,8 +89,23 @@ pub fn sample_drop(
     let n = (case.simulation.duration * rate_hz).floor() as u64;
     let mut models: Vec<ChannelModel> = layout
         .iter()
-        .map(|c| ChannelModel::new(c, rate_hz))
+        .map(|c| {
+            ChannelModel::with_model(
+                c,
+                rate_hz,
+                case.sensors.model.iter().find(|m| m.part == c.part),
+            )
+        })
         .collect();
+    // Triads: three consecutive channels of one part at one place (X, Y, Z).
+    let triad_of = |c: usize| -> Option<usize> {
+        let t = c - c % 3;
+        let same = layout.get(t..t + 3).is_some_and(|g| {
+            g.iter()
+                .all(|x| x.part == g[0].part && x.location == g[0].location)
+        });
+        same.then_some(t)
+    };
     let mut r = rng(seed);
     let mut out = Sampled {
         columns: sim.columns(),
@@ -98,6 +113,7 @@ pub fn sample_drop(
         truth: vec![],
         counts: vec![],
     };
+    let mut prev = [0.0f64; 9];
     for i in 0..n {
         if i > 0 {
             for _ in 0..steps_per_sample {
@@ -106,16 +122,35 @@ pub fn sample_drop(
         }
         let x = sim.sample();
         let mut truth = [0.0; 9];
-        let mut set = [0i16; 9];
-        for (((s, tv), ch), m) in set
-            .iter_mut()
-            .zip(truth.iter_mut())
-            .zip(layout.iter())
-            .zip(models.iter_mut())
-        {
+        for (tv, ch) in truth.iter_mut().zip(layout.iter()) {
             *tv = channel_truth(&x, ch.name);
-            *s = m.read(i as f64 * interval, *tv, &mut r);
         }
+        let mut set = [0i16; 9];
+        for (c, (s, m)) in set.iter_mut().zip(models.iter_mut()).enumerate() {
+            let (others, next) = match triad_of(c) {
+                Some(t) => {
+                    let g = &truth[t..t + 3];
+                    (g.iter().sum::<f64>() - truth[c], g[(c - t + 1) % 3])
+                }
+                None => (0.0, 0.0),
+            };
+            let slope = if i > 0 {
+                (truth[c] - prev[c]) * rate_hz
+            } else {
+                0.0
+            };
+            *s = m.read_input(
+                i as f64 * interval,
+                Input {
+                    truth: truth[c],
+                    others,
+                    next,
+                    slope,
+                },
+                &mut r,
+            );
+        }
+        prev = truth;
         out.rows.push(sim.values(&x));
         out.truth.push(truth);
         out.counts.push(set);

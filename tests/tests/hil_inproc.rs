@@ -165,3 +165,78 @@ fn run_205_flags_saturation_where_the_truth_exceeds_the_range() {
     let s = summarise(&case, &c, &out);
     assert_eq!(s.channels[0].saturated, flagged_total);
 }
+
+/// Least squares e = a + b·x; returns (a, b, σ_a, σ_b).
+fn fit(x: &[f64], e: &[f64]) -> (f64, f64, f64, f64) {
+    let n = x.len() as f64;
+    let (mx, me) = (x.iter().sum::<f64>() / n, e.iter().sum::<f64>() / n);
+    let sxx: f64 = x.iter().map(|v| (v - mx).powi(2)).sum();
+    let b = x
+        .iter()
+        .zip(e)
+        .map(|(v, w)| (v - mx) * (w - me))
+        .sum::<f64>()
+        / sxx;
+    let a = me - b * mx;
+    let res: f64 = x
+        .iter()
+        .zip(e)
+        .map(|(v, w)| (w - a - b * v).powi(2))
+        .sum::<f64>()
+        / (n - 2.0);
+    (
+        a,
+        b,
+        (res * (1.0 / n + mx * mx / sxx)).sqrt(),
+        (res / sxx).sqrt(),
+    )
+}
+
+#[test]
+fn a_cases_sensor_errors_show_in_the_decoded_data() {
+    use freedrop_ground::case::SensorModel;
+    let mut case = builtin("204").unwrap();
+    case.sensors.model = vec![
+        SensorModel {
+            part: "ADXRS649".into(),
+            bias: Some(0.05),
+            scale_factor: Some(0.02),
+            ..Default::default()
+        },
+        SensorModel {
+            part: "ADXL001-500".into(),
+            cross_axis: Some(0.03),
+            ..Default::default()
+        },
+    ];
+    let c = cfg(10_000.0, LinkSpec::default(), false);
+    let out = run_inproc(&case, &c, |_, _| {}).unwrap();
+    let seg = &out.assembly.segments[0];
+    let value =
+        |idx: u64, c: usize| f64::from(out.layout[c].scale) * f64::from(seg.get(idx).unwrap()[c]);
+    let idx: Vec<u64> = seg.indices().collect();
+    // QBBI (channel 4): error = 0.05 + 0.02·truth + noise
+    let x: Vec<f64> = idx
+        .iter()
+        .map(|&i| out.sampled.truth[i as usize][4])
+        .collect();
+    let e: Vec<f64> = idx
+        .iter()
+        .map(|&i| value(i, 4) - out.sampled.truth[i as usize][4])
+        .collect();
+    let (a, b, sa, sb) = fit(&x, &e);
+    assert!((a - 0.05).abs() < 4.0 * sa, "bias {a} ± {sa}");
+    assert!((b - 0.02).abs() < 4.0 * sb, "scale factor {b} ± {sb}");
+    // GAXMBNI (channel 6): error = 0.03·(GAYMBNI + GAZMBNI true) + noise
+    let x: Vec<f64> = idx
+        .iter()
+        .map(|&i| out.sampled.truth[i as usize][7] + out.sampled.truth[i as usize][8])
+        .collect();
+    let e: Vec<f64> = idx
+        .iter()
+        .map(|&i| value(i, 6) - out.sampled.truth[i as usize][6])
+        .collect();
+    let (a, b, sa, sb) = fit(&x, &e);
+    assert!(a.abs() < 4.0 * sa, "no bias {a} ± {sa}");
+    assert!((b - 0.03).abs() < 4.0 * sb, "cross-axis {b} ± {sb}");
+}
