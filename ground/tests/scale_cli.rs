@@ -428,7 +428,9 @@ fn malformed_case_file_exits_2_naming_file_and_line() {
 #[test]
 fn help_lists_every_subcommand() {
     let out = stdout(&freedrop(&["--help"]));
-    assert!(out.contains("scale"));
+    for sub in ["scale", "decode", "listen"] {
+        assert!(out.contains(sub), "{sub} missing from --help");
+    }
     let out = stdout(&freedrop(&["scale", "--help"]));
     for flag in [
         "--run",

@@ -171,17 +171,20 @@ fn io(context: &str) -> impl Fn(std::io::Error) -> Failure + '_ {
     }
 }
 
+/// The case a command names: a built-in run, or a case file.
+fn load_case(run: Option<&str>, file: Option<&std::path::Path>) -> Result<Case, Failure> {
+    match (run, file) {
+        (Some(r), _) => Ok(case::builtin(r)?),
+        (None, Some(p)) => Ok(Case::from_file(p)?),
+        (None, None) => Err(Failure {
+            message: "give --run N or --case FILE.toml".into(),
+            code: 2,
+        }),
+    }
+}
+
 fn run_sim(a: SimArgs) -> Result<(), Failure> {
-    let c = match (&a.run, &a.case) {
-        (Some(r), _) => case::builtin(r)?,
-        (None, Some(p)) => Case::from_file(p)?,
-        (None, None) => {
-            return Err(Failure {
-                message: "give --run N or --case FILE.toml".into(),
-                code: 2,
-            });
-        }
-    };
+    let c = load_case(a.run.as_deref(), a.case.as_deref())?;
     if a.summary {
         let traj = sim::run(&c, Some(1), a.duration)?;
         print!("{}", summary::ranges(&traj).remarks(&c.run));
@@ -242,16 +245,7 @@ fn run_compare(a: CompareArgs) -> Result<(), Failure> {
 fn run_chain(a: RunArgs) -> Result<(), Failure> {
     use freedrop_hil::channel::LinkSpec;
     use freedrop_hil::run::{RunConfig, run_inproc, summarise};
-    let c = match (&a.run, &a.case) {
-        (Some(r), _) => case::builtin(r)?,
-        (None, Some(p)) => Case::from_file(p)?,
-        (None, None) => {
-            return Err(Failure {
-                message: "give --run N or --case FILE.toml".into(),
-                code: 2,
-            });
-        }
-    };
+    let c = load_case(a.run.as_deref(), a.case.as_deref())?;
     if !(0.0..=0.5).contains(&a.ber) {
         return Err(Failure {
             message: format!("--ber {} must be between 0 and 0.5", a.ber),

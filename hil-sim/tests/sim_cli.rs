@@ -145,5 +145,7 @@ fn bad_case_files_exit_2_naming_file_and_line() {
 #[test]
 fn help_lists_every_subcommand() {
     let out = ok(&hil(&["--help"]));
-    assert!(out.contains("sim"));
+    for sub in ["sim", "compare", "run"] {
+        assert!(out.contains(sub), "{sub} missing from --help");
+    }
 }
