@@ -16,8 +16,8 @@
 //! | heavy  | 1         | √(T'/T) (A-49) | 1 (A-48) |
 //! | light  | (T'/T)/Λ (A-54, A-57) | √(T'/T) (A-57) | 1 (A-56) |
 //!
-//! Two misprints in Appendix A are read through: Eq. prints `(g'/g)` where Eq.
-//! gives `(g/g')` (harmless for Froude and heavy, where g' = g; only `(g/g')` reproduces the
+//! Three misprints in Appendix A are read through: Eq. prints `(g'/g)` where Eq.
+//! gives `(g/g')`, and Eq. likewise where Eq. gives `(g/g')` (harmless for Froude and heavy, where g' = g; only `(g/g')` reproduces the
 //! printed light-law results ), and Eq. prints `√(Λ·(T'/T))` where Eq.
 //! gives `√(Λ·(T/T'))`. For the light law the motion ratios keep g'/g:
 //! the report's "identical to those for Froude and heavy scaling" holds only where g' = g.
