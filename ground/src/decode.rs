@@ -3,7 +3,7 @@
 //! stream, a saturation flag per channel), `events.csv` and `link.json`.
 use crate::assemble::Assembly;
 use crate::deframe::{Deframer, Item};
-use crate::units::sig;
+use crate::format::sig;
 use freedrop_shared::wire::EventKind;
 use serde::Serialize;
 use std::io::Read;
@@ -406,4 +406,64 @@ pub fn decode_to_dir(source: &str, dir: &Path) -> Result<(Deframer, Assembly), D
     }
     write_outputs(dir, source, &d, &a)?;
     Ok((d, a))
+}
+
+/// What `freedrop decode` reports of a decoded capture: bytes and frames, segments, sample sets
+/// and what is missing, sequence gaps and duplicates; then where the outputs are.
+pub fn summary(source: &str, dir: &Path, d: &Deframer, asm: &Assembly) -> String {
+    let s = &d.stats;
+    let sets: usize = asm.segments.iter().map(|g| g.len()).sum();
+    let missing: u64 = asm
+        .segments
+        .iter()
+        .flat_map(|g| g.gaps())
+        .map(|g| g.count)
+        .sum();
+    format!(
+        "{}: {} bytes, {} good frames, {} rejected ({} bytes skipped, {} recovered); {} segment(s), {} sample sets, {} missing; {} frames lost in {} sequence gap(s); {} duplicates merged\nwrote {}\n",
+        source,
+        s.bytes,
+        s.frames_good,
+        s.frames_bad,
+        s.bytes_skipped,
+        s.frames_recovered,
+        asm.segments.len(),
+        sets,
+        missing,
+        asm.seq_gaps
+            .iter()
+            .map(|g| u64::from(g.missing))
+            .sum::<u64>(),
+        asm.seq_gaps.len(),
+        asm.segments.iter().map(|g| g.duplicates).sum::<u64>(),
+        dir.display()
+    )
+}
+
+/// The capture ended inside a frame (a truncated capture): the outputs were written but are
+/// marked incomplete in link.json, and the command fails with this message.
+pub fn truncated(source: &str, dir: &Path, d: &Deframer) -> Option<String> {
+    d.stats.rejected.contains_key("trailing_partial").then(|| {
+        format!(
+            "{}: the capture ends inside a frame at byte offset {} (a truncated capture); outputs in {} are marked incomplete in link.json",
+            source,
+            d.stats.bytes,
+            dir.display()
+        )
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn summary_of_a_capture_without_frames() {
+        let (d, a) = decode_bytes(&[]);
+        assert_eq!(
+            summary("cap.bin", Path::new("out"), &d, &a),
+            "cap.bin: 0 bytes, 0 good frames, 0 rejected (0 bytes skipped, 0 recovered); 0 segment(s), 0 sample sets, 0 missing; 0 frames lost in 0 sequence gap(s); 0 duplicates merged\nwrote out\n"
+        );
+        assert_eq!(truncated("cap.bin", Path::new("out"), &d), None);
+    }
 }

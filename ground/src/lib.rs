@@ -1,19 +1,29 @@
-//! `freedrop-ground` — the ground station's library: cases (Table 1 and TOML case files), the
-//! `freedrop scale` model-design tables and the Table 1 check; the telemetry decoder
-//! ([`deframe`]: bytes → frames, [`assemble`]: frames → segments, gaps, events, [`decode`]:
-//! files); [`akima`]: Akima's spline for the film reduction. Reduction and reports build on it
-//! (issues #8, #9). The `freedrop` binary is a thin CLI over it.
+//! `freedrop-ground` — the ground station's library; the `freedrop` binary is a thin command
+//! line over it ([`cli`]).
+//!
+//! - [`case`]: cases — Table 1's built-in runs, TOML case files with units, the model-scale
+//!   mapping, the check of the printed Table 1, and the `--run`/`--case` arguments.
+//! - [`scale`]: `freedrop scale`, a case's properties the way Table 1 lists them, scaled.
+//! - [`format`]: numbers and units for output; [`text_table`]: the aligned text table.
+//! - The telemetry decoder: [`deframe`] (bytes → frames), [`assemble`] (frames → segments,
+//!   gaps, events), [`decode`] (captures → telemetry.csv, events.csv, link.json); [`listen`]:
+//!   live capture from a serial port.
+//! - [`reduce`]: film and onboard-instrument data reduced to aerodynamic coefficients;
+//!   [`akima`]: Akima's spline for the film reduction.
+//! - [`report`]: plots like the report's Figures 8–15 and report.md.
+//! - [`cli`]: each subcommand's arguments and the library calls it makes.
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
 
 pub mod akima;
 pub mod assemble;
 pub mod case;
+pub mod cli;
 pub mod decode;
 pub mod deframe;
+pub mod format;
 pub mod listen;
 pub mod reduce;
 pub mod report;
 pub mod scale;
-pub mod table1;
-pub mod units;
+pub mod text_table;

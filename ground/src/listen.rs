@@ -349,3 +349,47 @@ pub fn write_summary(capture: &Path, s: &ListenSummary) -> std::io::Result<PathB
     std::fs::write(&path, serde_json::to_vec_pretty(s).unwrap_or_default())?;
     Ok(path)
 }
+
+impl ListenSummary {
+    /// What `freedrop listen` reports when the session ends: bytes and frames captured, sample
+    /// sets and what is missing, outages and replays, and where the summary `side` file is.
+    pub fn text(&self, capture: &Path, side: &Path) -> String {
+        format!(
+            "captured {} bytes to {} in {:.1} s: {} good frames, {} rejected, {} sample sets, {} frames missing, {} port outage(s), {} replay request(s); summary {}\n",
+            self.bytes,
+            capture.display(),
+            self.seconds,
+            self.frames_good,
+            self.frames_bad,
+            self.sets,
+            self.frames_missing,
+            self.outages.len(),
+            self.replays_requested,
+            side.display()
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn session_text() {
+        let s = ListenSummary {
+            bytes: 4486,
+            frames_good: 14,
+            frames_bad: 1,
+            sets: 516,
+            frames_missing: 2,
+            outages: vec![],
+            replays_requested: 3,
+            commands_sent: 4,
+            seconds: 2.04,
+        };
+        assert_eq!(
+            s.text(Path::new("c.bin"), Path::new("c.listen.json")),
+            "captured 4486 bytes to c.bin in 2.0 s: 14 good frames, 1 rejected, 516 sample sets, 2 frames missing, 0 port outage(s), 3 replay request(s); summary c.listen.json\n"
+        );
+    }
+}

@@ -1,7 +1,12 @@
 //! `freedrop scale`: a case's properties laid out the way Table 1 lists them, before and after
-//! scaling, as an aligned table or CSV with the report's names as headers.
+//! scaling, as an aligned table or CSV with the report's names as headers; and the scaling
+//! itself ([`scale_case`]: by a law and Λ, or back to full scale, named after the built-in run
+//! it is).
+use crate::case::quantity::Dim;
 use crate::case::{AccelLocation, Case, CaseError};
-use crate::units::{Dim, UnitSystem, sig};
+use crate::format::{UnitSystem, lambda_text, sig};
+use crate::text_table::Table;
+use freedrop_shared::scaling::{Law, Scaling};
 
 /// One cell of a property table.
 #[derive(Clone, Debug, PartialEq)]
@@ -313,32 +318,86 @@ pub fn to_table(labels: &[String], cases: &[Vec<Row>], units: UnitSystem) -> Str
         line.push(n.description.clone());
         table.push(line);
     }
-    let cols = table[0].len();
-    let widths: Vec<usize> = (0..cols)
-        .map(|c| {
-            table
-                .iter()
-                .map(|l| l[c].chars().count())
-                .max()
-                .unwrap_or(0)
-        })
-        .collect();
-    let mut out = String::new();
-    for line in &table {
-        let mut s = String::new();
-        for (c, cell) in line.iter().enumerate() {
-            if c + 1 == cols {
-                s.push_str(cell);
-            } else {
-                let pad = widths[c] - cell.chars().count();
-                s.push_str(cell);
-                s.push_str(&" ".repeat(pad + 2));
-            }
-        }
-        out.push_str(s.trim_end());
-        out.push('\n');
+    let mut t = Table::new("  ");
+    for line in table {
+        t.row(line);
     }
-    out
+    t.render()
+}
+
+/// What `freedrop scale` is asked to do with a case.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Request {
+    /// The law (`--law`); with [`Request::inverse`] it may be absent (the case's own).
+    pub law: Option<Law>,
+    /// Λ (`--lambda`), given with the law.
+    pub lambda: Option<f64>,
+    /// Q'/Q.
+    pub q_ratio: f64,
+    /// T'/T.
+    pub t_ratio: f64,
+    /// From model scale to full scale.
+    pub inverse: bool,
+}
+
+/// `source` scaled as `r` asks, named after the built-in run it is if any (101 heavy 1/15 at
+/// Q'/Q = 0.3 is 202), else after its source, law and Λ (`101-heavy-1/20`; `NAME-full` back at full scale).
+pub fn scale_case(source: &Case, r: &Request) -> Result<Case, CaseError> {
+    let wrong = |m: &str| CaseError::NotApplicable(m.into());
+    let scaling = match (r.law, r.lambda) {
+        (Some(law), Some(lambda)) => Some(Scaling::new(law, lambda, r.q_ratio, r.t_ratio)?),
+        (Some(_), None) => return Err(wrong("--law needs --lambda (e.g. --lambda 1/15)")),
+        (None, Some(_)) => return Err(wrong("--lambda needs --law (froude, heavy or light)")),
+        (None, None) => None,
+    };
+    let mut result = if r.inverse {
+        source.to_full(scaling.as_ref())?
+    } else {
+        let s = scaling.ok_or_else(|| {
+            wrong("give --law and --lambda (or --inverse for a model-scale case)")
+        })?;
+        source.to_model(&s)?
+    };
+    match crate::case::identify(&result) {
+        Some(run) => result = crate::case::builtin(run)?,
+        None => {
+            result.run = match &result.scale {
+                Some(s) => format!("{}-{}-{}", source.run, s.law, lambda_text(s.lambda)),
+                None => format!("{}-full", source.run),
+            };
+        }
+    }
+    Ok(result)
+}
+
+/// `freedrop scale`'s table: the source run and how it was scaled, then both cases side by side.
+pub fn comparison_table(
+    source: &Case,
+    result: &Case,
+    units: UnitSystem,
+) -> Result<String, CaseError> {
+    let label = |c: &Case| match &c.scale {
+        None => "FULL SCALE".to_string(),
+        Some(s) => format!("{} {}", s.law.name().to_uppercase(), lambda_text(s.lambda)),
+    };
+    let how = match &result.scale {
+        Some(s) => format!(
+            "Scaled to model by the {} law: Λ = {} = {}, Q'/Q = {}, T'/T = {}",
+            s.law,
+            lambda_text(s.lambda),
+            sig(s.lambda, 6),
+            s.qratio,
+            s.tratio
+        ),
+        None => "Scaled to full scale by the inverse law".to_string(),
+    };
+    let mut out = format!("Run {}: {}\n{how}\n\n", source.run, source.description);
+    out.push_str(&to_table(
+        &[label(source), label(result)],
+        &[rows(source)?, rows(result)?],
+        units,
+    ));
+    Ok(out)
 }
 
 #[cfg(test)]
@@ -396,5 +455,60 @@ mod tests {
         );
         let col = t.lines().next().unwrap().find("MODEL").unwrap();
         assert_eq!(&wt[col..col + 5], "2.148");
+    }
+
+    #[test]
+    fn scaling_101_heavy_is_202_and_its_table_says_so() {
+        let source = builtin("101").unwrap();
+        let heavy = |lambda| Request {
+            law: Some(Law::Heavy),
+            lambda: Some(lambda),
+            q_ratio: 0.3,
+            t_ratio: 1.0,
+            inverse: false,
+        };
+        let result = scale_case(&source, &heavy(1.0 / 15.0)).unwrap();
+        assert_eq!(result, builtin("202").unwrap());
+        let text = comparison_table(&source, &result, UnitSystem::Feet).unwrap();
+        let mut lines = text.lines();
+        assert_eq!(
+            lines.next(),
+            Some("Run 101: Baseline, 1/4th-full tank, aft cg, full scale")
+        );
+        assert_eq!(
+            lines.next(),
+            Some("Scaled to model by the heavy law: Λ = 1/15 = 0.0666667, Q'/Q = 0.3, T'/T = 1")
+        );
+        assert_eq!(lines.next(), Some(""));
+        assert_eq!(
+            lines.next(),
+            Some("NAME       FULL SCALE  HEAVY 1/15   UNIT      DESCRIPTION")
+        );
+        assert_eq!(
+            lines.next(),
+            Some("RUN        101         202                    run")
+        );
+        assert_eq!(
+            scale_case(&source, &heavy(0.05)).unwrap().run,
+            "101-heavy-1/20"
+        );
+        let back = Request {
+            law: None,
+            lambda: None,
+            q_ratio: 1.0,
+            t_ratio: 1.0,
+            inverse: true,
+        };
+        assert_eq!(scale_case(&result, &back).unwrap().run, "101");
+        let e = scale_case(
+            &source,
+            &Request {
+                lambda: None,
+                ..heavy(1.0)
+            },
+        )
+        .unwrap_err();
+        assert_eq!(e.to_string(), "--law needs --lambda (e.g. --lambda 1/15)");
+        assert!(scale_case(&source, &back).is_err());
     }
 }

@@ -1,6 +1,7 @@
 //! Comparison of two simulated drops on a common time base — the report's Section 3.2 check
 //! of a re-scaled model run (302) against the full-scale run it emulates (101).
 use crate::sim::Trajectory;
+use freedrop_ground::text_table::{Align, Table};
 
 /// Differences of one quantity, second run minus first.
 #[derive(Clone, Debug, PartialEq)]
@@ -115,13 +116,20 @@ impl Comparison {
             "Run {b} against run {a}, first {:.3} s ({b} minus {a}):\n",
             self.span
         );
-        s.push_str("NAME      MAX |DIFF|   AT (s)   RMS\n");
+        let mut t = Table::new(" ")
+            .column(Align::Left, 9)
+            .column(Align::Left, 12)
+            .column(Align::Left, 8);
+        t.row(["NAME", "MAX |DIFF|", "AT (s)", "RMS"].map(String::from));
         for d in &self.differences {
-            s.push_str(&format!(
-                "{:<9} {:<12.4} {:<8.4} {:.4}\n",
-                d.name, d.max, d.at, d.rms
-            ));
+            t.row([
+                d.name.clone(),
+                format!("{:.4}", d.max),
+                format!("{:.4}", d.at),
+                format!("{:.4}", d.rms),
+            ]);
         }
+        s.push_str(&t.render());
         s.push_str(&format!(
             "mean pitch over-rotation {:.2} deg\n",
             self.mean_over_rotation
@@ -141,5 +149,26 @@ mod tests {
             vec![170.0, 185.0, 260.0]
         );
         assert_eq!(unwrap_deg(&[-170.0, 175.0]), vec![-170.0, -185.0]);
+    }
+
+    #[test]
+    fn the_comparison_table() {
+        let c = Comparison {
+            span: 0.5,
+            differences: vec![Difference {
+                name: "XFBF".into(),
+                max: 2.86774,
+                at: 0.5,
+                rms: 1.17281,
+            }],
+            mean_over_rotation: 5.17,
+        };
+        assert_eq!(
+            c.table("101", "302"),
+            "Run 302 against run 101, first 0.500 s (302 minus 101):\n\
+             NAME      MAX |DIFF|   AT (s)   RMS\n\
+             XFBF      2.8677       0.5000   1.1728\n\
+             mean pitch over-rotation 5.17 deg\n"
+        );
     }
 }

@@ -59,3 +59,28 @@ pub fn film(
         })
         .collect())
 }
+
+/// Film frames as CSV under [`COLUMNS`].
+pub fn film_csv(frames: &[[f64; 7]]) -> Result<Vec<u8>, csv::Error> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record(COLUMNS)?;
+    for f in frames {
+        w.write_record(f.iter().map(|v| format!("{v}")))?;
+    }
+    w.into_inner().map_err(|e| e.into_error().into())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn film_csv_has_the_report_names() {
+        let text =
+            String::from_utf8(film_csv(&[[0.0, 1.0, 2.0, 3.0, 4.0, 5.5, -6.0]]).unwrap()).unwrap();
+        assert_eq!(
+            text,
+            "TIME,XFBF,YFBF,ZFBF,PSIBF,THABF,PHIBF\n0,1,2,3,4,5.5,-6\n"
+        );
+    }
+}

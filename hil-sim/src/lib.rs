@@ -15,19 +15,27 @@
 //! - [`channel`]: the radio link (baud rate, bit errors, release burst, dropouts).
 //! - [`remote`]: the host side of the HIL sensor port, for QEMU and board targets.
 //! - [`run`]: the whole chain — simulator, sensors, firmware, link, ground — against the truth.
+//! - [`run_dir`]: a chain run's directory (truth.csv, capture.bin, decoded files, summary.json)
+//!   and its printed summary; [`truth`]: the truth as CSV.
+//! - [`cli`]: each `freedrop-hil` subcommand's arguments and the library calls it makes.
+//!
+//! The `freedrop-hil` binary is a thin command line over it.
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
 
 pub mod aero;
 pub mod budget;
 pub mod channel;
+pub mod cli;
 pub mod compare;
 pub mod eom;
 pub mod film;
 pub mod geometry;
 pub mod remote;
 pub mod run;
+pub mod run_dir;
 pub mod sensors;
 pub mod sim;
 pub mod size;
 pub mod summary;
+pub mod truth;

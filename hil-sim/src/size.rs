@@ -13,6 +13,7 @@ use freedrop_ground::reduce::{
 };
 use rayon::prelude::*;
 use serde::Serialize;
+use std::path::Path;
 
 /// A sensor grade: a name and the error models that override the case's (empty: the case's
 /// own, the presets unless the case says otherwise).
@@ -22,6 +23,34 @@ pub struct Grade {
     pub name: String,
     /// Models, as a case's `[[sensors.MODEL]]`.
     pub models: Vec<SensorModel>,
+}
+
+impl Grade {
+    /// A grade from a TOML file of `[[MODEL]]` tables (as a case's `[[sensors.MODEL]]`),
+    /// named after the file; errors name the file (and the line, for TOML errors).
+    pub fn from_file(path: &Path) -> Result<Grade, String> {
+        let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let name = path.file_stem().map_or_else(
+            || path.display().to_string(),
+            |s| s.to_string_lossy().into_owned(),
+        );
+        Grade::from_toml(&text, &name).map_err(|e| format!("{}: {e}", path.display()))
+    }
+
+    /// A grade named `name` from TOML text of `[[MODEL]]` tables.
+    pub fn from_toml(text: &str, name: &str) -> Result<Grade, toml::de::Error> {
+        #[derive(serde::Deserialize)]
+        #[serde(deny_unknown_fields)]
+        struct GradeFile {
+            #[serde(rename = "MODEL", default)]
+            model: Vec<SensorModel>,
+        }
+        let g: GradeFile = toml::from_str(text)?;
+        Ok(Grade {
+            name: name.into(),
+            models: g.model,
+        })
+    }
 }
 
 /// The study's settings.
@@ -301,5 +330,139 @@ impl Sizing {
             );
         }
         s
+    }
+}
+
+impl Sizing {
+    /// sizing.csv: one row per rate and grade, the mean and worst RMS error of CN, CLM, CA.
+    pub fn csv(&self) -> Result<Vec<u8>, csv::Error> {
+        let mut w = csv::Writer::from_writer(Vec::new());
+        w.write_record([
+            "RATE_HZ",
+            "GRADE",
+            "CN_RMS_MEAN",
+            "CN_RMS_MAX",
+            "CLM_RMS_MEAN",
+            "CLM_RMS_MAX",
+            "CA_RMS_MEAN",
+            "CA_RMS_MAX",
+        ])?;
+        for cell in &self.cells {
+            w.write_record([
+                cell.rate_hz.to_string(),
+                cell.grade.clone(),
+                cell.cn.mean.to_string(),
+                cell.cn.max.to_string(),
+                cell.clm.mean.to_string(),
+                cell.clm.max.to_string(),
+                cell.ca.mean.to_string(),
+                cell.ca.max.to_string(),
+            ])?;
+        }
+        w.into_inner().map_err(|e| e.into_error().into())
+    }
+
+    /// Write sizing.md, sizing.csv and error-vs-rate.svg/.png (one line per coefficient and
+    /// grade, in the order of `grades`) into `dir`, created if need be.
+    pub fn write(&self, dir: &Path, grades: &[Grade]) -> Result<(), String> {
+        let err = |e: &dyn std::fmt::Display| e.to_string();
+        std::fs::create_dir_all(dir).map_err(|e| err(&e))?;
+        std::fs::write(dir.join("sizing.md"), self.markdown()).map_err(|e| err(&e))?;
+        let csv = self.csv().map_err(|e| err(&e))?;
+        std::fs::write(dir.join("sizing.csv"), csv).map_err(|e| err(&e))?;
+        let mut series = vec![];
+        for g in grades {
+            for (name, pick) in [("CN", 0usize), ("CLM", 1), ("CA", 2)] {
+                let points = self
+                    .cells
+                    .iter()
+                    .filter(|c| c.grade == g.name)
+                    .map(|c| (c.rate_hz, 100.0 * [c.cn, c.clm, c.ca][pick].mean))
+                    .collect();
+                series.push(freedrop_ground::report::Series {
+                    label: format!("{} {name}", g.name),
+                    points,
+                });
+            }
+        }
+        freedrop_ground::report::plot(
+            dir,
+            "error-vs-rate",
+            &format!("Coefficient error against sample rate, run {}", self.run),
+            ("sample rate (sets/s)", "RMS error (% of range)"),
+            &series,
+        )
+        .map_err(|e| err(&e))?;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_grade_file_of_models() {
+        let g = Grade::from_toml(
+            "[[MODEL]]\nPART = \"ADXL375\"\nNOISE_DENSITY = 0.005\n\n[[MODEL]]\nPART = \"ADXRS649\"\n",
+            "low-noise",
+        )
+        .unwrap();
+        assert_eq!(g.name, "low-noise");
+        assert_eq!(g.models.len(), 2);
+        assert_eq!(g.models[0].part, "ADXL375");
+        assert_eq!(g.models[0].noise_density, Some(0.005));
+        assert_eq!(g.models[1].noise_density, None);
+        assert!(Grade::from_toml("", "none").unwrap().models.is_empty());
+    }
+
+    #[test]
+    fn a_bad_grade_file_is_refused_with_its_line() {
+        let e = Grade::from_toml("[[MODEL]]\nPART = \"ADXL375\"\nNOISE = 0.005\n", "x")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("line 3") && e.contains("NOISE"), "{e}");
+        let path = std::env::temp_dir().join(format!("grade-{}.toml", std::process::id()));
+        std::fs::write(&path, "[[MODEL]]\nPART = 3\n").unwrap();
+        let e = Grade::from_file(&path).unwrap_err();
+        std::fs::remove_file(&path).unwrap();
+        assert!(
+            e.starts_with(&path.display().to_string()) && e.contains("line 2"),
+            "{e}"
+        );
+        let e = Grade::from_file(Path::new("/nonexistent/g.toml")).unwrap_err();
+        assert!(e.starts_with("/nonexistent/g.toml: "), "{e}");
+    }
+
+    #[test]
+    fn sizing_csv_has_a_row_per_cell() {
+        let s = Sizing {
+            run: "204".into(),
+            ranges: Ranges {
+                duration: 0.0,
+                accel: vec![],
+                rate: [0.0; 3],
+                angular_accel: [0.0; 3],
+                release_time: None,
+                vertical_times: vec![],
+                pitch_range: (0.0, 0.0),
+            },
+            cells: vec![Cell {
+                rate_hz: 2000.0,
+                grade: "preset".into(),
+                cn: Spread {
+                    mean: 0.01,
+                    max: 0.02,
+                },
+                clm: Spread::default(),
+                ca: Spread::default(),
+            }],
+            trials: 2,
+        };
+        let text = String::from_utf8(s.csv().unwrap()).unwrap();
+        assert_eq!(
+            text,
+            "RATE_HZ,GRADE,CN_RMS_MEAN,CN_RMS_MAX,CLM_RMS_MEAN,CLM_RMS_MAX,CA_RMS_MEAN,CA_RMS_MAX\n2000,preset,0.01,0.02,0,0,0,0\n"
+        );
     }
 }

@@ -2,6 +2,7 @@
 //! largest body-measured acceleration at the cg and at each sensor point, the largest body
 //! rate and angular acceleration, the pivot release time and the times the pitch passes ±90°.
 use crate::sim::Trajectory;
+use freedrop_ground::text_table::{Align, Table};
 
 /// Extremes of a trajectory.
 #[derive(Clone, Debug, PartialEq)]
@@ -124,18 +125,27 @@ impl Ranges {
                 format!(" ({})", others.join(", "))
             }
         );
-        s.push_str("\nNAME       MAX        UNIT\n");
+        s.push('\n');
+        let mut t = Table::new(" ")
+            .column(Align::Left, 10)
+            .column(Align::Left, 10)
+            .column(Align::Left, 6);
+        t.row(["NAME", "MAX", "UNIT"]);
         for (p, c, m) in &self.accel {
-            s.push_str(&format!(
-                "GA*MB{p}I    {c:<10.4} g      largest component (|vector| {m:.4} g)\n"
-            ));
+            t.row([
+                format!("GA*MB{p}I"),
+                format!("{c:.4}"),
+                "g".into(),
+                format!("largest component (|vector| {m:.4} g)"),
+            ]);
         }
         for (n, v) in ["PBBI", "QBBI", "RBBI"].iter().zip(self.rate) {
-            s.push_str(&format!("{n:<10} {v:<10.4} rad/s\n"));
+            t.row([n.to_string(), format!("{v:.4}"), "rad/s".into()]);
         }
         for (n, v) in ["DPBBI", "DQBBI", "DRBBI"].iter().zip(self.angular_accel) {
-            s.push_str(&format!("{n:<10} {v:<10.4} rad/s2\n"));
+            t.row([n.to_string(), format!("{v:.4}"), "rad/s2".into()]);
         }
+        s.push_str(&t.render());
         match self.release_time {
             Some(t) => s.push_str(&format!("pivot release at {t:.5} s\n")),
             None => s.push_str("the pivot did not release\n"),

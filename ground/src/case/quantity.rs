@@ -1,9 +1,9 @@
 //! Quantities as engineers write them in case files: a bare number in the report's default unit
 //! (ft, ft², slug·ft², lb, s, deg, lb/ft), or a string with a unit — `"141.05 in"`,
 //! `"12.6 lb-in2"`, `"0.32275 ms"` — and the scale factor Λ as a fraction (`"1/15"`) or a decimal.
+//! Also the command line's numbers: [`parse_ratio`] (`--lambda 1/15`) and [`parse_positive`].
 use freedrop_shared::units::{G0, IN_PER_FT, LB_IN2_PER_SLUG_FT2};
 use serde::{Deserialize, Deserializer, de};
-use std::fmt;
 
 /// The physical dimension of a case-file quantity, with its default unit.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -175,14 +175,23 @@ pub fn parse_ratio(text: &str) -> Result<f64, String> {
 /// Parse a finite number greater than zero (command-line values such as a Q ratio or a
 /// duration).
 pub fn parse_positive(s: &str) -> Result<f64, String> {
+    parse_bounded(s, |x| x > 0.0, "greater than 0")
+}
+
+/// Parse a finite number zero or greater (command-line values such as a noise level).
+pub fn parse_non_negative(s: &str) -> Result<f64, String> {
+    parse_bounded(s, |x| x >= 0.0, "≥ 0")
+}
+
+fn parse_bounded(s: &str, ok: impl Fn(f64) -> bool, bound: &str) -> Result<f64, String> {
     let x: f64 = s
         .trim()
         .parse()
         .map_err(|_| format!("`{s}` is not a number"))?;
-    if x.is_finite() && x > 0.0 {
+    if x.is_finite() && ok(x) {
         Ok(x)
     } else {
-        Err(format!("`{s}` must be a finite number greater than 0"))
+        Err(format!("`{s}` must be a finite number {bound}"))
     }
 }
 
@@ -259,68 +268,9 @@ pub fn ratio<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
     .map_err(de::Error::custom)
 }
 
-/// Display units chosen for printed properties.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-pub enum UnitSystem {
-    /// ft, ft², slug·ft², lb/ft — the report's.
-    #[default]
-    Feet,
-    /// in, in², lb·in², lb/in — the model designer's (Figure 7).
-    Inches,
-}
-
-impl UnitSystem {
-    /// Factor from the default unit of `dim` to this system's unit, and that unit's name.
-    pub fn convert(self, dim: Dim) -> (f64, &'static str) {
-        match (self, dim) {
-            (UnitSystem::Inches, Dim::Length) => (IN_PER_FT, "in"),
-            (UnitSystem::Inches, Dim::Area) => (IN_PER_FT * IN_PER_FT, "in2"),
-            (UnitSystem::Inches, Dim::Inertia) => (LB_IN2_PER_SLUG_FT2, "lb-in2"),
-            (UnitSystem::Inches, Dim::ForcePerLength) => (1.0 / IN_PER_FT, "lb/in"),
-            (_, d) => (1.0, d.unit()),
-        }
-    }
-}
-
-/// A number to `sig` significant digits without trailing zeros: `0.0257600` → `0.02576`.
-pub fn sig(x: f64, sig: usize) -> String {
-    if x == 0.0 || !x.is_finite() {
-        return format!("{x}");
-    }
-    let mag = x.abs().log10().floor() as i64;
-    let decimals = (sig as i64 - 1 - mag).clamp(0, 15) as usize;
-    let s = format!("{x:.decimals$}");
-    let s = if s.contains('.') {
-        s.trim_end_matches('0').trim_end_matches('.').to_string()
-    } else {
-        s
-    };
-    if s == "-0" { "0".into() } else { s }
-}
-
-/// Λ as engineers write it: `1/15` when it is the reciprocal of a whole number, else a decimal.
-pub fn lambda_text(lambda: f64) -> String {
-    let n = 1.0 / lambda;
-    if (n - n.round()).abs() < 1e-9 * n && n.round() >= 1.0 {
-        format!("1/{}", n.round())
-    } else {
-        sig(lambda, 6)
-    }
-}
-
-impl fmt::Display for UnitSystem {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            UnitSystem::Feet => "ft",
-            UnitSystem::Inches => "in",
-        })
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use proptest::prelude::*;
 
     #[test]
     fn quantities_with_units() {
@@ -345,39 +295,28 @@ mod tests {
     }
 
     #[test]
+    fn command_line_numbers() {
+        assert_eq!(parse_positive(" 0.3 "), Ok(0.3));
+        assert_eq!(
+            parse_positive("0"),
+            Err("`0` must be a finite number greater than 0".into())
+        );
+        assert_eq!(parse_non_negative("0"), Ok(0.0));
+        assert_eq!(
+            parse_non_negative("-1"),
+            Err("`-1` must be a finite number ≥ 0".into())
+        );
+        assert_eq!(parse_non_negative("x"), Err("`x` is not a number".into()));
+        assert!(parse_positive("inf").is_err());
+    }
+
+    #[test]
     fn ratios() {
         assert_eq!(parse_ratio("1/15").unwrap(), 1.0 / 15.0);
         assert_eq!(parse_ratio("1:15").unwrap(), 1.0 / 15.0);
         assert_eq!(parse_ratio(" 0.0667 ").unwrap(), 0.0667);
         for bad in ["0", "-1/15", "1/0", "0/15", "x", "", "nan", "inf", "1/"] {
             assert!(parse_ratio(bad).is_err(), "{bad}");
-        }
-    }
-
-    #[test]
-    fn lambda_as_text() {
-        assert_eq!(lambda_text(1.0 / 15.0), "1/15");
-        assert_eq!(lambda_text(1.0), "1/1");
-        assert_eq!(lambda_text(0.0667), "0.0667");
-    }
-
-    #[test]
-    fn significant_digits() {
-        assert_eq!(sig(0.025760000001, 6), "0.02576");
-        assert_eq!(sig(1611.0, 6), "1611");
-        assert_eq!(sig(0.000322749, 5), "0.00032275");
-        assert_eq!(sig(-0.0066667, 4), "-0.006667");
-        assert_eq!(sig(8700.0, 3), "8700");
-        assert_eq!(sig(0.0, 6), "0");
-        assert_eq!(sig(-0.00000001, 2), "-0.00000001");
-    }
-
-    proptest! {
-        #[test]
-        fn inches_round_trip(x in -1e4..1e4f64) {
-            let (k, u) = UnitSystem::Inches.convert(Dim::Length);
-            let back = parse_quantity(&format!("{} {u}", x * k), Dim::Length).unwrap();
-            prop_assert!((back - x).abs() <= 1e-12 * x.abs().max(1.0));
         }
     }
 }

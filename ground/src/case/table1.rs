@@ -3,9 +3,11 @@
 //!
 //! The printed rows are typed here exactly as the report prints them — they are the thing
 //! being checked, never an input to a case. A printed value agrees when the law's value rounds
-//! to it at the printed precision (half a unit in its last printed digit).
-use crate::case::{AccelLocation, CaseError, builtin};
-use crate::units::sig;
+//! to it at the printed precision (half a unit in its last printed digit). [`listing`] and
+//! [`listing_csv`] are the check as the command prints it.
+use super::{AccelLocation, Case, CaseError, builtin};
+use crate::format::sig;
+use crate::text_table::Table;
 
 /// Table 1 as printed, rows 201–206, in its column order (the two ejector-law columns split
 /// into intercept and slope; TRATIO and ACCEL from the second half of the table).
@@ -131,8 +133,54 @@ pub fn check() -> Result<Vec<Check>, CaseError> {
     Ok(out)
 }
 
+/// The check as `freedrop scale --check-table1` prints it: how many printed values agree, then
+/// an aligned table of the disagreements (of every value with `all`).
+pub fn listing(checks: &[Check], all: bool) -> String {
+    let agree = checks.iter().filter(|c| c.agrees).count();
+    let mut out = format!(
+        "Table 1 rows 201-206 recomputed from 101-104 by the heavy law (Λ = 1/15, T'/T = 1):\n{agree} of {} printed values agree at their printed precision; {} disagree.\n\n",
+        checks.len(),
+        checks.len() - agree
+    );
+    let mut t = Table::new("  ");
+    t.row(["RUN", "FIELD", "PRINTED", "LAW GIVES", "VERDICT", "NOTE"]);
+    for c in checks.iter().filter(|c| all || !c.agrees) {
+        let verdict = if c.agrees { "ok" } else { "DISAGREES" };
+        t.row([
+            c.run.as_str(),
+            &c.field,
+            &c.printed,
+            &c.computed,
+            verdict,
+            &c.note,
+        ]);
+    }
+    out.push_str(&t.render());
+    out
+}
+
+/// The check as CSV: RUN, FIELD, PRINTED, COMPUTED, AGREES (yes/no), NOTE; the disagreements
+/// only unless `all`.
+pub fn listing_csv(checks: &[Check], all: bool) -> Result<String, csv::Error> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record(["RUN", "FIELD", "PRINTED", "COMPUTED", "AGREES", "NOTE"])?;
+    for c in checks.iter().filter(|c| all || !c.agrees) {
+        let agrees = if c.agrees { "yes" } else { "no" };
+        w.write_record([
+            c.run.as_str(),
+            &c.field,
+            &c.printed,
+            &c.computed,
+            agrees,
+            &c.note,
+        ])?;
+    }
+    let bytes = w.into_inner().map_err(|e| e.into_error())?;
+    Ok(String::from_utf8_lossy(&bytes).into_owned())
+}
+
 /// The value a Table 1 column takes in a built-in model case (None for ACCEL, which is text).
-fn law_value(c: &crate::case::Case, field: &str) -> Option<f64> {
+fn law_value(c: &Case, field: &str) -> Option<f64> {
     let s = c.scale.as_ref()?;
     let p = c.pivot.as_ref()?;
     let e = c.ejector.as_ref()?;
@@ -206,5 +254,36 @@ mod tests {
         );
         assert_eq!(note("206", "LAMBDA"), "typo: one digit differs from 0.0667");
         assert_eq!(checks.len(), 6 * 21);
+    }
+
+    #[test]
+    fn the_listing_heads_an_aligned_table_of_the_disagreements() {
+        let checks = check().unwrap();
+        let text = listing(&checks, false);
+        let lines: Vec<&str> = text.lines().collect();
+        assert_eq!(
+            lines[1],
+            "115 of 126 printed values agree at their printed precision; 11 disagree."
+        );
+        assert_eq!(
+            lines[3],
+            "RUN  FIELD      PRINTED    LAW GIVES      VERDICT    NOTE"
+        );
+        assert_eq!(
+            lines[4],
+            "201  EJ1_SLOPE  933.30     93.333333      DISAGREES  10 times the law's value 93.333"
+        );
+        assert_eq!(lines.len(), 4 + 11);
+        assert_eq!(listing(&checks, true).lines().count(), 4 + 126);
+        let csv = listing_csv(&checks, false).unwrap();
+        assert_eq!(
+            csv.lines().next(),
+            Some("RUN,FIELD,PRINTED,COMPUTED,AGREES,NOTE")
+        );
+        assert_eq!(
+            csv.lines().nth(1),
+            Some("201,EJ1_SLOPE,933.30,93.333333,no,10 times the law's value 93.333")
+        );
+        assert_eq!(listing_csv(&checks, true).unwrap().lines().count(), 1 + 126);
     }
 }

@@ -1,0 +1,136 @@
+//! `freedrop decode` and `freedrop listen`: their arguments, and the calls into
+//! [`crate::decode`] and [`crate::listen`] they make.
+use super::Failure;
+use crate::case::quantity::parse_positive;
+use crate::decode::{DecodeError, decode_to_dir, summary, truncated};
+use crate::listen::{ListenConfig, ListenError, listen, write_summary};
+use clap::Args;
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
+
+/// `freedrop decode`'s arguments.
+#[derive(Args)]
+pub struct DecodeArgs {
+    /// The capture: a file, `-` for standard input, or tcp://HOST:PORT.
+    pub source: String,
+    /// Output directory.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+}
+
+/// `freedrop listen`'s arguments.
+#[derive(Args)]
+pub struct ListenArgs {
+    /// Serial port (e.g. /dev/ttyUSB0).
+    #[arg(long)]
+    pub port: String,
+    /// Baud rate.
+    #[arg(long, default_value = "921600")]
+    pub baud: u32,
+    /// Capture file; bytes are appended.
+    #[arg(long, value_name = "FILE.bin")]
+    pub capture: PathBuf,
+    /// Decode the capture into this directory when the session ends.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Send Arm once the port is open.
+    #[arg(long)]
+    pub arm: bool,
+    /// Send SetRate (sample sets per second) once the port is open.
+    #[arg(long, value_name = "HZ")]
+    pub rate: Option<u32>,
+    /// After the drop, ask the firmware to replay every gap (up to eight rounds).
+    #[arg(long)]
+    pub auto_replay: bool,
+    /// Ask the firmware to replay sample sets FROM..FROM+COUNT once the port is open
+    /// (repeatable), e.g. --replay 1200:64.
+    #[arg(long, value_name = "FROM:COUNT", value_parser = replay_range)]
+    pub replay: Vec<(u32, u32)>,
+    /// Stop after this many seconds.
+    #[arg(long, value_parser = parse_positive)]
+    pub duration: Option<f64>,
+    /// Status line every N seconds (0: none).
+    #[arg(long, default_value = "1")]
+    pub status: f64,
+}
+
+/// `--replay FROM:COUNT`.
+fn replay_range(s: &str) -> Result<(u32, u32), String> {
+    let (a, b) = s
+        .split_once(':')
+        .ok_or_else(|| format!("`{s}` is not FROM:COUNT"))?;
+    let from = a
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{a}` is not a sample index"))?;
+    let count: u32 = b
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{b}` is not a count"))?;
+    if count == 0 {
+        return Err("COUNT must be at least 1".into());
+    }
+    Ok((from, count))
+}
+
+/// Run `freedrop decode`: the text for standard error.
+pub fn decode(a: DecodeArgs) -> Result<String, Failure> {
+    let (d, asm) = decode_to_dir(&a.source, &a.out).map_err(|e| {
+        let usage = matches!(
+            e,
+            DecodeError::NotACapture { .. } | DecodeError::Read { .. }
+        );
+        Failure::new(usage, e.to_string())
+    })?;
+    if let Some(message) = truncated(&a.source, &a.out, &d) {
+        return Err(Failure::other(message));
+    }
+    Ok(summary(&a.source, &a.out, &d, &asm))
+}
+
+/// Run `freedrop listen` until Ctrl-C, the duration or the port's end: the text for standard
+/// error (status lines go there as they come).
+pub fn run_listen(a: ListenArgs) -> Result<String, Failure> {
+    let stop = Arc::new(AtomicBool::new(false));
+    let s2 = stop.clone();
+    ctrlc::set_handler(move || s2.store(true, Ordering::SeqCst))
+        .map_err(|e| Failure::other(format!("cannot catch Ctrl-C: {e}")))?;
+    let cfg = ListenConfig {
+        port: a.port.clone(),
+        baud: a.baud,
+        capture: a.capture.clone(),
+        arm: a.arm,
+        rate: a.rate,
+        auto_replay: a.auto_replay,
+        replay: a.replay.clone(),
+        duration: a.duration.map(Duration::from_secs_f64),
+        status_every: (a.status > 0.0).then(|| Duration::from_secs_f64(a.status)),
+    };
+    let summary = listen(&cfg, stop, |line| eprintln!("{line}"))
+        .map_err(|e| Failure::new(matches!(e, ListenError::Open { .. }), e.to_string()))?;
+    let side = write_summary(&a.capture, &summary)
+        .map_err(|e| Failure::other(format!("cannot write the session summary: {e}")))?;
+    let mut text = summary.text(&a.capture, &side);
+    if let Some(dir) = &a.out {
+        let path = a.capture.to_string_lossy().into_owned();
+        decode_to_dir(&path, dir).map_err(|e| Failure::other(e.to_string()))?;
+        text.push_str(&format!("decoded into {}\n", dir.display()));
+    }
+    Ok(text)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn replay_ranges() {
+        assert_eq!(replay_range("1200:64"), Ok((1200, 64)));
+        assert_eq!(replay_range(" 0 : 1 "), Ok((0, 1)));
+        assert!(replay_range("1200").unwrap_err().contains("FROM:COUNT"));
+        assert!(replay_range("1200:0").is_err());
+        assert!(replay_range("x:3").unwrap_err().contains("sample index"));
+    }
+}

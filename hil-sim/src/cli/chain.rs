@@ -1,0 +1,213 @@
+//! `freedrop-hil run`: its arguments, and the calls into [`crate::run`] and
+//! [`crate::run_dir`] it makes.
+use super::{Failure, progress_bar};
+use crate::channel::LinkSpec;
+use crate::run::{RunConfig, RunError, Target, run_remote};
+use crate::run_dir::write_run_dir;
+use clap::Args;
+use freedrop_ground::case::CaseArgs;
+use freedrop_ground::case::quantity::{parse_non_negative, parse_positive};
+use freedrop_shared::wire::Encoding;
+use std::path::PathBuf;
+
+/// `--encoding`: raw counts or Rice-coded (variants undocumented: clap would list them one
+/// per line).
+#[allow(missing_docs)]
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub enum EncodingArg {
+    Raw,
+    Compressed,
+}
+
+/// `--target`: where the firmware runs.
+#[derive(Clone, Debug, PartialEq)]
+pub enum TargetArg {
+    /// Linked in.
+    Inproc,
+    /// Under qemu-system-arm.
+    Qemu,
+    /// A board: the HIL sensor port and the telemetry port.
+    Serial(String, String),
+}
+
+/// `--target`: inproc, qemu, or serial:HIL_PORT,TELEMETRY_PORT.
+fn target_arg(s: &str) -> Result<TargetArg, String> {
+    match s {
+        "inproc" => Ok(TargetArg::Inproc),
+        "qemu" => Ok(TargetArg::Qemu),
+        _ => {
+            let Some(ports) = s.strip_prefix("serial:") else {
+                return Err(format!(
+                    "`{s}`: expected inproc, qemu or serial:HIL_PORT,TELEMETRY_PORT"
+                ));
+            };
+            match ports.split_once(',') {
+                Some((h, t)) if !h.is_empty() && !t.is_empty() => {
+                    Ok(TargetArg::Serial(h.to_string(), t.to_string()))
+                }
+                _ => Err(format!(
+                    "`{s}`: a board takes two ports, serial:HIL_PORT,TELEMETRY_PORT (the HIL sensor port and the radio link)"
+                )),
+            }
+        }
+    }
+}
+
+/// `--dropout START:DURATION`.
+fn dropout(s: &str) -> Result<(f64, f64), String> {
+    let (a, b) = s
+        .split_once(':')
+        .ok_or_else(|| format!("`{s}` is not START:DURATION"))?;
+    Ok((parse_non_negative(a)?, parse_positive(b)?))
+}
+
+/// `freedrop-hil run`'s arguments.
+#[derive(Args)]
+#[command(mut_arg("run", |a| a.help("Built-in case by Table 1 run number (use the 200-series model-scale runs)")))]
+pub struct RunArgs {
+    /// The case run.
+    #[command(flatten)]
+    pub case: CaseArgs,
+    /// Where the firmware runs: `inproc` (linked in), `qemu` (the firmware/qemu build under
+    /// qemu-system-arm), or `serial:HIL_PORT,TELEMETRY_PORT` (a board running a HIL build).
+    #[arg(long, value_parser = target_arg, default_value = "inproc", value_name = "TARGET")]
+    pub target: TargetArg,
+    /// The QEMU build's ELF (default: $FREEDROP_QEMU_ELF, else firmware/qemu's release build).
+    #[arg(long, value_name = "ELF")]
+    pub elf: Option<PathBuf>,
+    /// Sample sets per second.
+    #[arg(long, default_value = "2000", value_parser = parse_positive)]
+    pub rate: f64,
+    /// Block encoding.
+    #[arg(long, value_enum, default_value = "compressed")]
+    pub encoding: EncodingArg,
+    /// Sample sets per block.
+    #[arg(long, default_value = "64", value_parser = clap::value_parser!(u16).range(1..=128))]
+    pub block: u16,
+    /// Link baud rate.
+    #[arg(long, default_value = "921600")]
+    pub baud: u32,
+    /// Link bit error rate.
+    #[arg(long, default_value = "0")]
+    pub ber: f64,
+    /// Garbage burst at release, s (the burn-bolt arc).
+    #[arg(long, default_value = "0")]
+    pub burst: f64,
+    /// A link dropout START:DURATION, s (repeatable).
+    #[arg(long, value_parser = dropout)]
+    pub dropout: Vec<(f64, f64)>,
+    /// After the drop, ask the firmware to replay every gap.
+    #[arg(long)]
+    pub replay: bool,
+    /// Seed of the sensor noise and the link faults.
+    #[arg(long, default_value = "1")]
+    pub seed: u64,
+    /// Output directory (default: out/run-<RUN>).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+}
+
+/// The target `--target` (and `--elf`) name.
+fn target(a: &RunArgs) -> Result<Target, Failure> {
+    Ok(match &a.target {
+        TargetArg::Inproc => Target::Inproc,
+        TargetArg::Qemu => {
+            let elf = a
+                .elf
+                .clone()
+                .or_else(|| std::env::var_os("FREEDROP_QEMU_ELF").map(PathBuf::from))
+                .unwrap_or_else(|| {
+                    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+                        .join("../firmware/qemu/target/thumbv7em-none-eabihf/release/freedrop-qemu")
+                });
+            if !elf.is_file() {
+                return Err(Failure::usage(format!(
+                    "no QEMU firmware at {}: build it with `cd firmware/qemu && cargo build --release`, or pass --elf",
+                    elf.display()
+                )));
+            }
+            Target::Qemu { elf }
+        }
+        TargetArg::Serial(h, t) => Target::Serial {
+            hil: h.clone(),
+            telemetry: t.clone(),
+            baud: a.baud,
+        },
+    })
+}
+
+/// Run `freedrop-hil run`: the chain, its run directory, and its summary on standard output.
+pub fn run_chain(a: RunArgs) -> Result<(), Failure> {
+    let c = a.case.load()?;
+    if !(0.0..=0.5).contains(&a.ber) {
+        return Err(Failure::usage(format!(
+            "--ber {} must be between 0 and 0.5",
+            a.ber
+        )));
+    }
+    let target = target(&a)?;
+    let cfg = RunConfig {
+        rate_hz: a.rate,
+        encoding: match a.encoding {
+            EncodingArg::Raw => Encoding::Raw,
+            EncodingArg::Compressed => Encoding::Rice,
+        },
+        block_len: a.block,
+        link: LinkSpec {
+            baud: a.baud,
+            ber: a.ber,
+            burst_s: a.burst,
+            dropouts: a.dropout.clone(),
+            seed: a.seed,
+        },
+        replay: a.replay,
+        seed: a.seed,
+    };
+    let dir = a
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(format!("out/run-{}", c.run)));
+    let bar = progress_bar(1, "sets", format!("run {}", c.run));
+    let started = std::time::Instant::now();
+    std::fs::create_dir_all(&dir)
+        .map_err(|e| Failure::other(format!("cannot create {}: {e}", dir.display())))?;
+    let out = run_remote(&c, &cfg, &target, &dir.join("defmt.bin"), |done, total| {
+        bar.set_length(total);
+        bar.set_position(done);
+    })
+    .map_err(|e| match e {
+        RunError::Sim(e) => Failure::from(e),
+        e => Failure::other(format!("run {} on {}: {e}", c.run, target.name())),
+    })?;
+    bar.finish_and_clear();
+    let wall = started.elapsed().as_secs_f64();
+    let s = write_run_dir(&dir, &c, &cfg, &out)
+        .map_err(|e| Failure::other(format!("cannot write into {}: {e}", dir.display())))?;
+    let drop_s = out.sampled.counts.len() as f64 / cfg.rate_hz;
+    print!("{}", s.text(drop_s, wall, &dir));
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn targets_and_dropouts() {
+        assert_eq!(target_arg("inproc"), Ok(TargetArg::Inproc));
+        assert_eq!(target_arg("qemu"), Ok(TargetArg::Qemu));
+        assert_eq!(
+            target_arg("serial:/dev/a,/dev/b"),
+            Ok(TargetArg::Serial("/dev/a".into(), "/dev/b".into()))
+        );
+        assert!(
+            target_arg("serial:/dev/a")
+                .unwrap_err()
+                .contains("two ports")
+        );
+        assert!(target_arg("board").unwrap_err().contains("expected inproc"));
+        assert_eq!(dropout("0.1:0.02"), Ok((0.1, 0.02)));
+        assert!(dropout("0.1").is_err());
+        assert!(dropout("-1:0.02").is_err());
+    }
+}
