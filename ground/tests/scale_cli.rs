@@ -428,9 +428,19 @@ fn malformed_case_file_exits_2_naming_file_and_line() {
 #[test]
 fn help_lists_every_subcommand() {
     let out = stdout(&freedrop(&["--help"]));
-    for sub in ["scale", "decode", "listen"] {
-        assert!(out.contains(sub), "{sub} missing from --help");
-    }
+    // Each subcommand by its own line in the help's command list: "  NAME  description".
+    let commands: Vec<&str> = out
+        .lines()
+        .skip_while(|l| *l != "Commands:")
+        .skip(1)
+        .take_while(|l| !l.is_empty())
+        .filter_map(|l| l.split_whitespace().next())
+        .collect();
+    assert_eq!(
+        commands,
+        ["scale", "decode", "listen", "reduce", "report", "help"],
+        "{out}"
+    );
     let out = stdout(&freedrop(&["scale", "--help"]));
     for flag in [
         "--run",
