@@ -7,7 +7,7 @@
 //! what the host has sent ([`ToTarget::Sets`]), so a run does not depend on how fast either
 //! side is; the target's timer stops while it waits for data (QEMU), or the board reports the
 //! wait as an overrun (real time cannot stop).
-use crate::wire::{CRC, Encoding, WireError};
+use crate::wire::{Encoding, WireError, framing};
 use serde::{Deserialize, Serialize};
 
 /// The HIL protocol version this code writes and reads.
@@ -152,50 +152,32 @@ struct Envelope<T> {
     msg: T,
 }
 
-/// Frame a message onto `out` (postcard, CRC-32, COBS, 0x00); the bytes written.
+/// Frame a message onto `out` (postcard, CRC-32, COBS, 0x00: [`crate::wire::framing`]); the
+/// bytes written.
 pub fn encode<T: Serialize>(msg: &T, out: &mut [u8]) -> Result<usize, HilError> {
-    use postcard::ser_flavors::{Cobs, Slice, crc::CrcModifier};
-    let flavor = CrcModifier::new(
-        Cobs::try_new(Slice::new(out)).map_err(|_| HilError::Frame(WireError::BufferFull))?,
-        CRC.digest(),
-    );
-    postcard::serialize_with_flavor(
+    framing::encode(
         &Envelope {
             version: HIL_VERSION,
             msg,
         },
-        flavor,
+        out,
     )
-    .map(|s| s.len())
-    .map_err(|_| HilError::Frame(WireError::BufferFull))
+    .map_err(HilError::Frame)
 }
 
 /// Decode one message from its COBS bytes (without the 0x00), in place.
 pub fn decode<'a, T: Deserialize<'a>>(buf: &'a mut [u8]) -> Result<T, HilError> {
-    let n = cobs::decode_in_place(buf).map_err(|_| HilError::Frame(WireError::Cobs))?;
-    let raw = buf.get(..n).ok_or(HilError::Frame(WireError::Cobs))?;
-    let Some((body, crc)) = raw.split_last_chunk::<4>() else {
-        return Err(HilError::Frame(WireError::Short));
-    };
-    if CRC.checksum(body) != u32::from_le_bytes(*crc) {
-        return Err(HilError::Frame(WireError::Crc));
+    match framing::decode::<Envelope<T>>(buf, HIL_VERSION) {
+        Ok(e) => Ok(e.msg),
+        Err(WireError::Version(v)) => Err(HilError::Version(v)),
+        Err(e) => Err(HilError::Frame(e)),
     }
-    match body.first() {
-        None => return Err(HilError::Frame(WireError::Short)),
-        Some(&v) if v != HIL_VERSION => return Err(HilError::Version(v)),
-        Some(_) => {}
-    }
-    let (e, rest): (Envelope<T>, &[u8]) =
-        postcard::take_from_bytes(body).map_err(|_| HilError::Frame(WireError::Malformed))?;
-    if !rest.is_empty() {
-        return Err(HilError::Frame(WireError::Malformed));
-    }
-    Ok(e.msg)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::wire::CRC;
     use proptest::prelude::*;
 
     fn round<'a, T>(msg: &T, buf: &'a mut [u8]) -> T

@@ -7,6 +7,7 @@
 //! version, a sequence number, a timestamp and one [`Body`]: the stream's self-description,
 //! a block of samples, an event, or (on the uplink) a command. Only the compressed sample
 //! payload is a bit-packed blob ([`samples`]); everything else is plain postcard.
+pub mod framing;
 pub mod samples;
 
 use core::fmt;
@@ -307,17 +308,10 @@ impl fmt::Display for WireError {
 
 impl core::error::Error for WireError {}
 
-/// Serialize a frame onto `out` as it goes on the wire: postcard, CRC-32, COBS, 0x00.
-/// Returns the bytes written.
+/// Serialize a frame onto `out` as it goes on the wire: postcard, CRC-32, COBS, 0x00
+/// ([`framing`]). Returns the bytes written.
 pub fn encode_frame(frame: &Frame<'_>, out: &mut [u8]) -> Result<usize, WireError> {
-    use postcard::ser_flavors::{Cobs, Slice, crc::CrcModifier};
-    let flavor = CrcModifier::new(
-        Cobs::try_new(Slice::new(out)).map_err(|_| WireError::BufferFull)?,
-        CRC.digest(),
-    );
-    postcard::serialize_with_flavor(frame, flavor)
-        .map(|s| s.len())
-        .map_err(|_| WireError::BufferFull)
+    framing::encode(frame, out)
 }
 
 /// Largest uplink command frame on the wire.
@@ -336,31 +330,10 @@ pub fn encode_command(seq: u32, c: Command, out: &mut [u8]) -> Result<usize, Wir
     )
 }
 
-/// Decode one frame from its COBS bytes (without the 0x00 delimiter), in place. The frame
-/// borrows from `buf`.
+/// Decode one frame from its COBS bytes (without the 0x00 delimiter), in place ([`framing`]).
+/// The frame borrows from `buf`.
 pub fn decode_frame(buf: &mut [u8]) -> Result<Frame<'_>, WireError> {
-    let n = cobs::decode_in_place(buf).map_err(|_| WireError::Cobs)?;
-    let raw = buf.get(..n).ok_or(WireError::Cobs)?;
-    // body ‖ CRC-32 (little-endian); the body is at least the version byte
-    let Some((&[c0, c1, c2, c3], body)) = raw.split_last_chunk::<4>().map(|(b, c)| (c, b)) else {
-        return Err(WireError::Short);
-    };
-    let Some(&version) = body.first() else {
-        return Err(WireError::Short);
-    };
-    if CRC.checksum(body) != u32::from_le_bytes([c0, c1, c2, c3]) {
-        return Err(WireError::Crc);
-    }
-    // The version byte comes first; refuse other versions before trusting the layout.
-    if version != VERSION {
-        return Err(WireError::Version(version));
-    }
-    let (frame, rest): (Frame<'_>, &[u8]) =
-        postcard::take_from_bytes(body).map_err(|_| WireError::Malformed)?;
-    if !rest.is_empty() {
-        return Err(WireError::Malformed);
-    }
-    Ok(frame)
+    framing::decode(buf, VERSION)
 }
 
 #[cfg(test)]
