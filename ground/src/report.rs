@@ -7,6 +7,7 @@
 //! A run directory holds any of: `reduced.csv` (`freedrop reduce`), `truth.csv`,
 //! `telemetry.csv` and `summary.json` (`freedrop-hil run`). Every series a figure names is
 //! drawn from every source that has the column.
+use crate::columns::{Cells, read_columns};
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 
@@ -47,28 +48,16 @@ pub struct Table {
 impl Table {
     /// Read a CSV file with a header row.
     pub fn read(path: &Path) -> Result<Table, ReportError> {
-        let bad = |m: String| ReportError::Input {
-            path: path.display().to_string(),
-            message: m,
-        };
-        let mut rdr = csv::ReaderBuilder::new()
-            .comment(Some(b'#'))
-            .from_path(path)
-            .map_err(|e| bad(e.to_string()))?;
-        let names: Vec<String> = rdr
-            .headers()
-            .map_err(|e| bad(e.to_string()))?
-            .iter()
-            .map(String::from)
-            .collect();
-        let mut cols = vec![Vec::new(); names.len()];
-        for rec in rdr.records() {
-            let rec = rec.map_err(|e| bad(e.to_string()))?;
-            for (c, col) in cols.iter_mut().enumerate() {
-                col.push(rec.get(c).and_then(|s| s.parse().ok()).unwrap_or(f64::NAN));
-            }
-        }
-        Ok(Table { names, cols })
+        let t = read_columns(path, |head| Ok((0..head.len()).collect()), Cells::NanIfNot).map_err(
+            |e| ReportError::Input {
+                message: e.at_line(),
+                path: e.path,
+            },
+        )?;
+        Ok(Table {
+            names: t.names,
+            cols: t.cols,
+        })
     }
 
     /// A column.

@@ -255,55 +255,34 @@ pub struct Table {
 impl Table {
     /// Read a CSV with headers ALPHAS, CA, CN, CLM (any order, other columns ignored).
     pub fn from_csv(path: &Path) -> Result<Table, TableError> {
+        use freedrop_ground::columns::{Cells, position, read_columns};
         let p = path.display().to_string();
-        let file = std::fs::File::open(path).map_err(|source| TableError::Io {
-            path: p.clone(),
-            source,
-        })?;
-        let mut rdr = csv::ReaderBuilder::new()
-            .trim(csv::Trim::All)
-            .from_reader(file);
         let bad = |line: u64, message: String| TableError::Bad {
             path: p.clone(),
             line,
             message,
         };
-        let headers = rdr.headers().map_err(|e| bad(1, e.to_string()))?.clone();
-        let col = |name: &str| {
-            headers
-                .iter()
-                .position(|h| h.eq_ignore_ascii_case(name))
-                .ok_or_else(|| bad(1, format!("missing column {name}")))
-        };
-        let (ia, ica, icn, icm) = (col("ALPHAS")?, col("CA")?, col("CN")?, col("CLM")?);
-        let mut rows: Vec<[f64; 4]> = vec![];
-        for rec in rdr.records() {
-            let rec = rec.map_err(|e| bad(e.position().map_or(0, |p| p.line()), e.to_string()))?;
-            let line = rec.position().map_or(0, |p| p.line());
-            let mut v = [0.0; 4];
-            for (k, (i, name)) in [(ia, "ALPHAS"), (ica, "CA"), (icn, "CN"), (icm, "CLM")]
-                .into_iter()
-                .enumerate()
-            {
-                let text = rec.get(i).unwrap_or("");
-                v[k] = text
-                    .parse::<f64>()
-                    .ok()
-                    .filter(|x| x.is_finite())
-                    .ok_or_else(|| {
-                        bad(line, format!("{name} = `{text}` is not a finite number"))
-                    })?;
-            }
-            if let Some(last) = rows.last()
-                && v[0] <= last[0]
-            {
-                return Err(bad(
-                    line,
-                    format!("ALPHAS must increase ({} after {})", v[0], last[0]),
-                ));
-            }
-            rows.push(v);
-        }
+        std::fs::File::open(path).map_err(|source| TableError::Io {
+            path: p.clone(),
+            source,
+        })?;
+        const NAMES: [&str; 4] = ["ALPHAS", "CA", "CN", "CLM"];
+        let word = |a: f64, last: f64| format!("ALPHAS must increase ({a} after {last})");
+        let cols = read_columns(
+            path,
+            |head| {
+                NAMES
+                    .iter()
+                    .map(|&name| position(head, name).ok_or(format!("missing column {name}")))
+                    .collect()
+            },
+            Cells::Finite(Some(&word)),
+        )
+        .map_err(|e| bad(e.line.unwrap_or(0), e.message))?
+        .cols;
+        let rows: Vec<[f64; 4]> = (0..cols[0].len())
+            .map(|k| [0, 1, 2, 3].map(|c| cols[c][k]))
+            .collect();
         let t = Table::from_rows(&rows);
         let (lo, hi) = (
             t.alpha.first().copied().unwrap_or(f64::NAN),
