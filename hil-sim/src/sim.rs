@@ -5,7 +5,7 @@
 use crate::aero::{Aerodynamics, Crossflow, NoAero, Table, TableError};
 use crate::eom::{EjectorModel, Loads, Phase, PivotModel, State, StoreModel};
 use freedrop_ground::case::{AeroModel, Case, CaseError};
-use freedrop_ground::reduce::RigidBody;
+use freedrop_ground::reduce::rigid_body;
 use freedrop_shared::axes::{
     YawPitchRoll, euler_parameters_from_trn, pyr_from_trn, trn_from_euler_parameters, trn_from_ypr,
     trnbe, ypr_from_trn,
@@ -105,7 +105,7 @@ impl Simulation {
         };
         let fs = case.free_stream()?;
         let st = &case.store;
-        let body = RigidBody::from_case(case)?;
+        let body = rigid_body(case)?;
         let (mass, inertia, reference, damping) =
             (body.mass, body.inertia, body.reference, body.damping);
         let fl = &case.flight;
@@ -150,8 +150,8 @@ impl Simulation {
         let ejector = case
             .ejector
             .as_ref()
-            .zip(body.ejector.as_ref())
-            .map(|(e, (r_e, _))| EjectorModel {
+            .zip(body.ejector_foot.as_ref())
+            .map(|(e, r_e)| EjectorModel {
                 r_e: *r_e,
                 p0: trnbi0.transpose() * r_e,
                 dir: trnpi.transpose() * Vector3::z(),

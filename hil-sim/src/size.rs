@@ -9,7 +9,7 @@ use crate::sim::{self, SimError};
 use crate::summary::{Ranges, ranges};
 use freedrop_ground::case::{Case, SensorModel};
 use freedrop_ground::reduce::{
-    COLUMNS, InstrumentOptions, Phase, Reduced, Telemetry, reduce_telemetry,
+    COLUMNS, InstrumentOptions, InstrumentRecord, Phase, Reduced, reduce_telemetry,
 };
 use rayon::prelude::*;
 use serde::Serialize;
@@ -76,8 +76,8 @@ pub struct Sizing {
 
 /// telemetry.csv's content, from a run's decoded segment: count × scale + offset by channel
 /// name, the time from the sample index.
-pub fn telemetry_of(out: &RunOutput, rate_hz: f64) -> Telemetry {
-    let mut t = Telemetry {
+pub fn telemetry_of(out: &RunOutput, rate_hz: f64) -> InstrumentRecord {
+    let mut t = InstrumentRecord {
         ga_cg: Some(Default::default()),
         ga_nose: Some(Default::default()),
         ..Default::default()

@@ -5,7 +5,9 @@ mod common;
 
 use common::cfg;
 use freedrop_ground::case::builtin;
-use freedrop_ground::reduce::{COLUMNS, InstrumentOptions, Phase, Telemetry, reduce_telemetry};
+use freedrop_ground::reduce::{
+    COLUMNS, InstrumentOptions, InstrumentRecord, Phase, col, reduce_telemetry,
+};
 use freedrop_hil::channel::LinkSpec;
 use freedrop_hil::run::{RunOutput, run_inproc};
 use freedrop_hil::size::{rms_share, telemetry_of};
@@ -132,7 +134,7 @@ fn the_gyro_free_layout_recovers_cn_and_clm() {
     };
     let r_n = Vector3::new(case.store.xcg, 0.0, -case.store.zcg);
     let at = |x: f64, y: f64| Vector3::new(x, y, 0.0);
-    let mut tel = Telemetry {
+    let mut tel = InstrumentRecord {
         gyro_free: Some(Default::default()),
         ..Default::default()
     };
@@ -190,7 +192,7 @@ fn the_gyro_free_layout_recovers_cn_and_clm() {
     );
     assert!(cn < 0.01 && clm < 0.01, "CN {cn}, CLM {clm}");
     assert!(
-        red.rows.iter().all(|r| r[27].is_nan()),
+        red.rows.iter().all(|r| r[col::CA].is_nan()),
         "no CA without an axial accelerometer"
     );
 }

@@ -1,8 +1,11 @@
 //! The store's equations of motion about its cg: the total force (Eq. 5) and moment (Eq. 6)
 //! from the motion, the angular acceleration Eq. 6 gives for a moment, and the weight (Eq. 10).
-//! Body axes; slug, ft, s, lb.
+//! Body axes; slug, ft, s, lb. The store these apply to: [`RigidBody`] (`rigid_body.rs`).
 use crate::{Real, axes::skew};
 use nalgebra::{Matrix3, Vector3};
+
+mod rigid_body;
+pub use rigid_body::{EjectorAtCarriage, RigidBody};
 
 /// Total force on the store from its motion, Eq. (5): {F} = m{DU} + m[ω̃]{U}.
 pub fn total_force<T: Real>(
