@@ -74,12 +74,12 @@ fn fill(
     d: Option<&mut [Vector3<f64>]>,
 ) {
     let s = savitzky_golay(&t[lo..hi], &y[lo..hi], Window::HalfWidth(half));
-    for k in lo..hi {
-        out[k][a] = s.value[k - lo];
+    for (o, v) in out[lo..hi].iter_mut().zip(&s.value) {
+        o[a] = *v;
     }
     if let Some(d) = d {
-        for k in lo..hi {
-            d[k][a] = s.first[k - lo];
+        for (o, v) in d[lo..hi].iter_mut().zip(&s.first) {
+            o[a] = *v;
         }
     }
 }
@@ -127,8 +127,8 @@ pub fn reduce_telemetry(
             for &(lo, hi) in pieces {
                 for (c, col) in gf.iter().enumerate() {
                     let s = savitzky_golay(&t[lo..hi], &col[lo..hi], Window::HalfWidth(accel));
-                    for k in lo..hi {
-                        f6[k][c] = s.value[k - lo];
+                    for (f, v) in f6[lo..hi].iter_mut().zip(&s.value) {
+                        f[c] = *v;
                     }
                 }
             }
