@@ -3,14 +3,16 @@
 //!
 //!     cargo build --release -p freedrop-firmware --example work
 //!     valgrind --tool=callgrind --callgrind-out-file=cg.out target/release/examples/work rice 10000
-//!     callgrind_annotate --inclusive=yes cg.out | grep -E 'telemetry::Telemetry.*::(tick|poll)'
+//!     callgrind_annotate --inclusive=yes cg.out | grep -E 'onboard::Onboard.*::(tick|poll)'
 //!
 //! Runs `N` sample sets of a nine-channel tumbling signal (sinusoids at tens of Hz plus
 //! sensor-level noise) at 10,000 sets/s through `tick` and `poll` into a byte sink, and prints
 //! the static RAM the core and its record take.
+use freedrop_firmware::config::Config;
 use freedrop_firmware::layout::standard_9;
+use freedrop_firmware::onboard::Onboard;
 use freedrop_firmware::record::Record;
-use freedrop_firmware::telemetry::{Config, Fault, SampleSource, Telemetry};
+use freedrop_firmware::source::{Fault, SampleSource};
 use freedrop_shared::wire::Encoding;
 use std::hint::black_box;
 
@@ -86,7 +88,7 @@ fn main() {
         description_every_us: 1_000_000,
         housekeeping_every_us: 1_000_000,
     };
-    let mut t = Telemetry::new(
+    let mut t = Onboard::new(
         Tumble::new(n as usize),
         standard_9([0.96, 0.0, 0.0067]),
         cfg,
@@ -101,7 +103,7 @@ fn main() {
     println!(
         "{n} sets, {encoding:?}: {} bytes sent; static RAM: core {} B + record {} B",
         sink.0,
-        std::mem::size_of::<Telemetry<'static, Tumble, 9, 5120>>(),
+        std::mem::size_of::<Onboard<'static, Tumble, 9, 5120>>(),
         std::mem::size_of::<Record<9, 5120>>()
     );
 }

@@ -6,12 +6,26 @@
 //!   accelerometer at the nose (GAXMBNI…), the last six through the AD7689;
 //! - [`gyro_free_6`]: six single-axis ±500 g accelerometers in three pairs, from which angular
 //!   acceleration follows without gyros (a pair on the X_B axis gives DQBBI and DRBBI; a pair
-//!   across the body gives DPBBI).
+//!   across the body gives DPBBI);
+//! - [`saturation_mask`]: which channels of a sample set are at the saturation count their
+//!   table gives.
 use crate::drivers::{ad7689, adxl375};
 use freedrop_shared::wire::{Axis, Channel, MAX_CHANNELS, SensorKind};
 
 /// A channel table.
 pub type Layout = heapless::Vec<Channel<'static>, MAX_CHANNELS>;
+
+/// Bit c set when channel c of `set` is at or beyond its saturation count (|count|, as the
+/// layout gives them).
+pub fn saturation_mask<const C: usize>(set: &[i16; C], saturation: &[u16; C]) -> u32 {
+    let mut m = 0;
+    for (c, (&v, &s)) in set.iter().zip(saturation.iter()).enumerate() {
+        if v.unsigned_abs() >= s {
+            m |= 1 << c;
+        }
+    }
+    m
+}
 
 /// ADXRS649 (Analog Devices): ±20,000 °/s, 0.1 mV/(°/s) typical, null at 2.5 V — through the
 /// AD7689 at 5 V / 65,536 per count: 0.763 °/s = 0.01332 rad/s per count.

@@ -7,13 +7,17 @@
 //! `embedded-hal-nb` (the serial link), so the same core runs on the board, under QEMU and in
 //! host tests.
 //!
-//! - [`telemetry`]: the sampling core — [`sampler`] (timer interrupt: fixed-rate sampler,
+//! - the sampling core in two halves: [`sampler`] (timer interrupt: fixed-rate sampler,
 //!   overrun detection) and [`packer`] (main loop: block packer, frame scheduler, replay,
-//!   uplink commands), and both in one value;
+//!   uplink commands); [`onboard`]: both in one value, for hosts;
+//! - what both halves are built on: [`config`] (settings and sizes), [`source`] (where sample
+//!   sets come from, and the tank's source built from the drivers), [`version`] (the
+//!   firmware's version, from Cargo); the counters are `freedrop_shared::counters`, which the
+//!   HIL report shares;
 //! - [`record`]: the RAM record of the drop;
 //! - [`link`]: whole-frame transmit queue and uplink receiver;
 //! - [`layout`]: channel tables (nine-channel tank, gyro-free six-accelerometer);
-//! - [`drivers`]: ADXL375 and AD7689; [`source`]: sample sources built from them.
+//! - [`drivers`]: ADXL375 and AD7689.
 //!
 //! No panicking paths outside tests: the crate denies `unwrap`, `expect`, `panic!`, indexing
 //! and slicing (every access is `get`), and `scripts/test` runs clippy for the target with
@@ -37,11 +41,13 @@
 #[cfg(test)]
 extern crate std;
 
+pub mod config;
 pub mod drivers;
 pub mod layout;
 pub mod link;
+pub mod onboard;
 pub mod packer;
 pub mod record;
 pub mod sampler;
 pub mod source;
-pub mod telemetry;
+pub mod version;

@@ -7,18 +7,22 @@
 //! [`Lock`], and only for short copies, so a board's sample timer is never held off for a
 //! block's encoding. When the link falls behind, whole sample frames are dropped and counted
 //! (`unsent`), never half-sent; they stay in the record for a replay.
+use crate::config::{Config, MAX_BLOCK, TX_BYTES};
 use crate::layout::Layout;
 use crate::link::{TxQueue, Uplink};
-use crate::sampler::{Lock, Sampler};
-use crate::telemetry::{Config, Counters, FIRMWARE, MAX_BLOCK, SampleSource, TX_BYTES};
+use crate::sampler::{Lock, RecordRun, Sampler, TimedEvent};
+use crate::source::{Housekeeping, SampleSource};
+use crate::version::FIRMWARE;
 use embedded_hal_nb::serial::Write;
+use freedrop_shared::counters::Counters;
 use freedrop_shared::wire::{
     self, Body, Command, Description, Event, EventKind, Frame, MAX_CHANNELS, MAX_FRAME,
     MAX_PAYLOAD, SampleBlock, VERSION,
 };
 use heapless::Deque;
 
-/// Packer counters (the sampler keeps its own).
+/// The packer's part of the core's counters (the sampler keeps the rest; [`Packer::counters`]
+/// gives the whole).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 struct PackerCounters {
     unsent: u32,
@@ -28,20 +32,37 @@ struct PackerCounters {
     commands: u32,
 }
 
+/// A replay request from the uplink: `count` sets from index `from`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct ReplayRequest {
+    from: u32,
+    count: u32,
+}
+
+/// The replay under way: sets `from..end` asked for, `next` the next to send.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct Replay {
+    next: u32,
+    end: u32,
+    from: u32,
+    /// sets not in the record, skipped so far
+    missing: u32,
+}
+
 /// The main-loop half for `C` channels.
 pub struct Packer<const C: usize> {
     layout: Layout,
     cfg: Config,
     /// events to send, oldest first
-    events: Deque<(u64, Event), 32>,
+    events: Deque<TimedEvent, 32>,
     /// the run's events, for replays
-    log: Deque<(u64, Event), 32>,
+    log: Deque<TimedEvent, 32>,
     tx: TxQueue<TX_BYTES>,
     uplink: Uplink,
     seq: u32,
-    replay: Option<(u32, u32, u32, u32)>, // (next, end, from, missing)
+    replay: Option<Replay>,
     /// replay requests waiting their turn
-    replays: Deque<(u32, u32), 32>,
+    replays: Deque<ReplayRequest, 32>,
     /// when the next self-description is due, µs
     next_description_us: u64,
     /// an extra self-description after the release arc, µs
@@ -152,7 +173,7 @@ impl<const C: usize> Packer<C> {
             Command::SetRate { .. } => {}
             // Requests queue up (32 at most; more are dropped and the ground asks again).
             Command::Replay { from, count } => {
-                let _ = self.replays.push_back((from, count));
+                let _ = self.replays.push_back(ReplayRequest { from, count });
             }
             Command::Ping { token } => {
                 lock.lock(|s| s.event(s.now_us(), EventKind::Pong { token }))
@@ -247,7 +268,8 @@ impl<const C: usize> Packer<C> {
     }
 
     /// An event of the sampler's, taken into the send queue and the run's log.
-    fn take(&mut self, t: u64, e: Event) {
+    fn take(&mut self, te: TimedEvent) {
+        let (t, e) = (te.time_us, te.event);
         if matches!(e.kind, EventKind::Armed) {
             // a new run: fresh log and counters, the description first
             self.log.clear();
@@ -265,11 +287,11 @@ impl<const C: usize> Packer<C> {
         if self.log.is_full() {
             self.log.pop_front();
         }
-        let _ = self.log.push_back((t, e));
+        let _ = self.log.push_back(te);
         if self.events.is_full() {
             self.events.pop_front();
         }
-        let _ = self.events.push_back((t, e));
+        let _ = self.events.push_back(te);
     }
 
     /// Main loop: pack, schedule and transmit. Never blocks; holds the lock only for copies.
@@ -282,8 +304,8 @@ impl<const C: usize> Packer<C> {
     {
         self.now_us = self.now_us.max(now_us);
         // 0. The sampler's events.
-        while let Some((t, e)) = lock.lock(|s| s.take_event()) {
-            self.take(t, e);
+        while let Some(e) = lock.lock(|s| s.take_event()) {
+            self.take(e);
         }
         let armed = lock.lock(|s| s.is_armed());
         // 1. The self-description: at arming and then about every second.
@@ -304,20 +326,27 @@ impl<const C: usize> Packer<C> {
             && now_us.saturating_sub(self.last_housekeeping_us) >= self.cfg.housekeeping_every_us
         {
             self.last_housekeeping_us = now_us;
-            if let Some((battery_mv, temperature_cdeg)) = lock.lock(|s| s.housekeeping()) {
-                let e = lock.lock(|s| Event {
+            if let Some(Housekeeping {
+                battery_mv,
+                temperature_cdeg,
+            }) = lock.lock(|s| s.housekeeping())
+            {
+                let event = lock.lock(|s| Event {
                     sample: s.next_index(),
                     kind: EventKind::Housekeeping {
                         battery_mv,
                         temperature_cdeg,
                     },
                 });
-                self.take(now_us, e);
+                self.take(TimedEvent {
+                    time_us: now_us,
+                    event,
+                });
             }
         }
         // 3. Events (kept until they fit: they are few and precious).
-        while let Some(&(t, e)) = self.events.front() {
-            match self.encode(t, Body::Event(e)) {
+        while let Some(&TimedEvent { time_us, event }) = self.events.front() {
+            match self.encode(time_us, Body::Event(event)) {
                 Some(len) if self.queue(len) => {
                     self.events.pop_front();
                 }
@@ -354,19 +383,30 @@ impl<const C: usize> Packer<C> {
         let worst = wire::samples::rice_max_len(block_len, C) + 64;
         loop {
             if self.replay.is_none() {
-                let Some((from, count)) = self.replays.pop_front() else {
+                let Some(ReplayRequest { from, count }) = self.replays.pop_front() else {
                     break;
                 };
-                self.replay = Some((from, from.wrapping_add(count), from, 0));
+                self.replay = Some(Replay {
+                    next: from,
+                    end: from.wrapping_add(count),
+                    from,
+                    missing: 0,
+                });
                 // a replay also brings the self-description, in case that was lost too
                 self.next_description_us = 0;
             }
-            let Some((next, end, from, missing)) = self.replay else {
+            let Some(Replay {
+                next,
+                end,
+                from,
+                missing,
+            }) = self.replay
+            else {
                 break;
             };
             if next == end {
                 self.replay = None;
-                let e = Event {
+                let event = Event {
                     sample: from,
                     kind: EventKind::ReplayDone {
                         from,
@@ -374,7 +414,10 @@ impl<const C: usize> Packer<C> {
                         missing,
                     },
                 };
-                let _ = self.events.push_back((self.now_us, e));
+                let _ = self.events.push_back(TimedEvent {
+                    time_us: self.now_us,
+                    event,
+                });
                 continue;
             }
             // leave room for the live stream
@@ -382,28 +425,35 @@ impl<const C: usize> Packer<C> {
                 break;
             }
             // Events logged in this range go again first.
-            for &(t, e) in self.log.iter() {
-                if e.sample.wrapping_sub(next) < u32::from(self.cfg.block_len)
-                    && e.sample.wrapping_sub(from) < end.wrapping_sub(from)
+            for &e in self.log.iter() {
+                let sample = e.event.sample;
+                if sample.wrapping_sub(next) < u32::from(self.cfg.block_len)
+                    && sample.wrapping_sub(from) < end.wrapping_sub(from)
                 {
-                    let _ = self.events.push_back((t, e));
+                    let _ = self.events.push_back(e);
                 }
             }
             // Up to a block of consecutive recorded sets from `next`.
             let samples = &mut self.samples;
-            let ((first, n, skipped, saturated), time) = lock.lock(|s| {
+            let (run, time) = lock.lock(|s| {
                 let r = s.read_record(next, end, block_len, samples);
-                (r, s.due(r.0))
+                (r, s.due(r.first))
             });
-            if n > 0 && !self.queue_block(time, first, n, saturated, true) {
+            let RecordRun {
+                first,
+                sets,
+                skipped,
+                saturated,
+            } = run;
+            if sets > 0 && !self.queue_block(time, first, sets, saturated, true) {
                 break;
             }
-            self.replay = Some((
-                first.wrapping_add(n as u32),
+            self.replay = Some(Replay {
+                next: first.wrapping_add(sets as u32),
                 end,
                 from,
-                missing.wrapping_add(skipped),
-            ));
+                missing: missing.wrapping_add(skipped),
+            });
         }
     }
 }

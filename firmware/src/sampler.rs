@@ -12,9 +12,10 @@
 //! the host it is a plain `&mut`.
 //!
 //! [`Packer`]: crate::packer::Packer
-use crate::layout::Layout;
+use crate::config::{Config, MAX_BLOCK};
+use crate::layout::{Layout, saturation_mask};
 use crate::record::Record;
-use crate::telemetry::{Config, MAX_BLOCK, SampleSource, saturation_mask};
+use crate::source::{Housekeeping, SampleSource};
 use freedrop_shared::wire::{Event, EventKind, MAX_CHANNELS};
 use heapless::Deque;
 
@@ -57,15 +58,36 @@ pub(crate) struct BlockHead {
     pub(crate) saturated: u32,
 }
 
-/// The sampler's counters.
+/// An event and the time it happened, µs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct TimedEvent {
+    pub(crate) time_us: u64,
+    pub(crate) event: Event,
+}
+
+/// A run of consecutive recorded sets copied out for a replay ([`Sampler::read_record`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct RecordRun {
+    /// index of the first set copied
+    pub(crate) first: u32,
+    /// sets copied
+    pub(crate) sets: usize,
+    /// sets not held, skipped before the first
+    pub(crate) skipped: u32,
+    /// saturation mask of the sets copied
+    pub(crate) saturated: u32,
+}
+
+/// The sampler's part of the core's counters (the packer keeps the rest; `Packer::counters`
+/// gives the whole).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct SamplerCounters {
+pub(crate) struct SamplerCounters {
     /// Sample sets taken.
-    pub sampled: u32,
+    pub(crate) sampled: u32,
     /// Sample sets skipped by overruns.
-    pub missed: u32,
+    pub(crate) missed: u32,
     /// Sample sets in blocks the main loop did not take in time (dropped whole).
-    pub unsent: u32,
+    pub(crate) unsent: u32,
 }
 
 /// The interrupt half: `C` channels, a record of `R` sets.
@@ -86,7 +108,7 @@ pub struct Sampler<'r, S, const C: usize, const R: usize> {
     now_us: u64,
     block: Block<C>,
     ready: Deque<Block<C>, 2>,
-    events: Deque<(u64, Event), 16>,
+    events: Deque<TimedEvent, 16>,
     record: &'r mut Record<C, R>,
     counters: SamplerCounters,
 }
@@ -141,8 +163,8 @@ impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Sampler<'r, S, C, R
         self.now_us
     }
 
-    /// Counters.
-    pub fn counters(&self) -> SamplerCounters {
+    /// The sampler's counters.
+    pub(crate) fn counters(&self) -> SamplerCounters {
         self.counters
     }
 
@@ -202,14 +224,17 @@ impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Sampler<'r, S, C, R
 
     /// An event at the current sample index (also for the main loop's own events).
     pub fn event(&mut self, now_us: u64, kind: EventKind) {
-        let e = Event {
+        let event = Event {
             sample: self.next,
             kind,
         };
         if self.events.is_full() {
             self.events.pop_front();
         }
-        let _ = self.events.push_back((now_us, e));
+        let _ = self.events.push_back(TimedEvent {
+            time_us: now_us,
+            event,
+        });
     }
 
     /// When sample set `index` is due at the current rate, µs.
@@ -320,20 +345,19 @@ impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Sampler<'r, S, C, R
     }
 
     /// The oldest event not yet taken.
-    pub(crate) fn take_event(&mut self) -> Option<(u64, Event)> {
+    pub(crate) fn take_event(&mut self) -> Option<TimedEvent> {
         self.events.pop_front()
     }
 
     /// Up to `max` consecutive recorded sets of `next..end` into `out`: sets not held are
-    /// skipped at the start (counted in the second value) and end the run after it. Returns
-    /// (first index copied, sets copied, sets skipped, saturation mask).
+    /// skipped at the start (counted in `skipped`) and end the run after it.
     pub(crate) fn read_record(
         &self,
         next: u32,
         end: u32,
         max: usize,
         out: &mut [i16],
-    ) -> (u32, usize, u32, u32) {
+    ) -> RecordRun {
         let mut n = 0usize;
         let mut i = next;
         let mut saturated = 0u32;
@@ -355,11 +379,16 @@ impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Sampler<'r, S, C, R
                 None => break,
             }
         }
-        (i.wrapping_sub(n as u32), n, skipped, saturated)
+        RecordRun {
+            first: i.wrapping_sub(n as u32),
+            sets: n,
+            skipped,
+            saturated,
+        }
     }
 
     /// Battery and temperature from the source (under the lock: it shares the sensor bus).
-    pub(crate) fn housekeeping(&mut self) -> Option<(u16, i16)> {
+    pub(crate) fn housekeeping(&mut self) -> Option<Housekeeping> {
         self.source.housekeeping()
     }
 }

@@ -1,55 +1,36 @@
-//! Sample sources built from the drivers: the nine-channel instrumented tank (ADXL375 at the
-//! cg, ADXRS649 gyros and ADXL001-500 nose accelerometers through the AD7689).
-use crate::drivers::{ad7689::Ad7689, adxl375::Adxl375};
-use crate::telemetry::{Fault, SampleSource};
-use embedded_hal::spi::SpiDevice;
+//! Where the sampler's sample sets come from: the [`SampleSource`] trait (the board's drivers,
+//! or the host in HIL), the [`Fault`] a read can report and the board's [`Housekeeping`]; and
+//! [`Standard9`], the nine-channel tank's source built from the drivers.
+mod standard9;
 
-/// AD7689 inputs of the nine-channel layout: gyros P, Q, R on IN0–IN2, nose X, Y, Z on IN3–IN5,
-/// battery (through a 1/2 divider) on IN6, the board temperature sensor on IN7.
-pub const ADC_CHANNELS: [u8; 6] = [0, 1, 2, 3, 4, 5];
+pub use standard9::{ADC_CHANNELS, Standard9};
 
-/// The nine-channel source of `layout::standard_9`.
-pub struct Standard9<A, B> {
-    accel: Adxl375<A>,
-    adc: Ad7689<B>,
-}
+/// Where a sample set comes from: the board's drivers, or the host in HIL.
+pub trait SampleSource<const C: usize> {
+    /// Read one sample set. On a fault, the channel and a driver code; the set is then
+    /// recorded as read (zeros where nothing was read).
+    fn read(&mut self, out: &mut [i16; C]) -> Result<(), Fault>;
 
-impl<A: SpiDevice, B: SpiDevice> Standard9<A, B> {
-    /// From the two configured drivers.
-    pub fn new(accel: Adxl375<A>, adc: Ad7689<B>) -> Self {
-        Standard9 { accel, adc }
+    /// Battery and board temperature, if the board measures them.
+    fn housekeeping(&mut self) -> Option<Housekeeping> {
+        None
     }
 }
 
-impl<A: SpiDevice, B: SpiDevice> SampleSource<9> for Standard9<A, B> {
-    fn read(&mut self, out: &mut [i16; 9]) -> Result<(), Fault> {
-        let (cg, rest) = out.split_at_mut(3);
-        let mut fault = None;
-        match self.accel.read() {
-            Ok(v) => cg.copy_from_slice(&v),
-            Err(_) => {
-                fault = Some(Fault {
-                    channel: 0,
-                    code: 1,
-                })
-            }
-        }
-        if self.adc.read(&ADC_CHANNELS, rest).is_err() {
-            fault = fault.or(Some(Fault {
-                channel: 3,
-                code: 2,
-            }));
-        }
-        fault.map_or(Ok(()), Err)
-    }
+/// A sensor fault.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Fault {
+    /// Channel.
+    pub channel: u8,
+    /// Driver-specific code.
+    pub code: u8,
+}
 
-    fn housekeeping(&mut self) -> Option<(u16, i16)> {
-        let mut v = [0i16; 2];
-        self.adc.read(&[6, 7], &mut v).ok()?;
-        let volts = |c: i16| (f32::from(c) + 32768.0) * crate::drivers::ad7689::VOLTS_PER_COUNT;
-        // battery through a 1/2 divider; TMP36-type sensor: 0.5 V at 0 °C, 10 mV/°C
-        let battery_mv = (volts(v[0]) * 2000.0) as u16;
-        let temperature_cdeg = ((volts(v[1]) - 0.5) * 10_000.0) as i16;
-        Some((battery_mv, temperature_cdeg))
-    }
+/// The board's battery and temperature, as the Housekeeping event carries them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Housekeeping {
+    /// Battery, mV.
+    pub battery_mv: u16,
+    /// Board temperature, 0.01 °C.
+    pub temperature_cdeg: i16,
 }

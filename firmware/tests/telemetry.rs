@@ -1,9 +1,11 @@
 //! The sampling core on the host: a synthetic source, a link that can be throttled, and the
 //! stream decoded with `shared::wire` — no sample lost, changed or invented; drops counted
 //! exactly; replay fills the gaps; overruns reported.
+use freedrop_firmware::config::Config;
 use freedrop_firmware::layout::{Layout, standard_9};
+use freedrop_firmware::onboard::Onboard;
 use freedrop_firmware::record::Record;
-use freedrop_firmware::telemetry::{Config, Fault, SampleSource, Telemetry};
+use freedrop_firmware::source::{Fault, SampleSource};
 use freedrop_shared::wire::{self, Body, Command, Encoding, EventKind, Frame, VERSION};
 use std::collections::BTreeMap;
 
@@ -141,7 +143,7 @@ fn run(
 ) -> (Decoded, u32, u32, Box<Record<9, 5120>>) {
     let mut record: Box<Record<9, 5120>> = Box::new(Record::new());
     let src = Synthetic { index: 0, seed: 42 };
-    let mut t = Telemetry::new(src, layout(), config(encoding), &mut record);
+    let mut t = Onboard::new(src, layout(), config(encoding), &mut record);
     let mut link = Link {
         bytes: vec![],
         budget,
@@ -187,7 +189,7 @@ fn one_second_at_2000_per_second_count_for_count() {
 fn a_throttled_link_drops_whole_frames_counted_exactly_and_replay_fills_them() {
     // 2,000 × 9 raw samples need 36 kB/s; give the link 12 bytes per 500 µs (24 kB/s).
     let mut record: Box<Record<9, 5120>> = Box::new(Record::new());
-    let mut t = Telemetry::new(
+    let mut t = Onboard::new(
         Synthetic { index: 0, seed: 7 },
         layout(),
         config(Encoding::Raw),
@@ -272,7 +274,7 @@ fn a_throttled_link_drops_whole_frames_counted_exactly_and_replay_fills_them() {
 #[test]
 fn overruns_are_reported_and_blocks_stay_contiguous() {
     let mut record: Box<Record<9, 5120>> = Box::new(Record::new());
-    let mut t = Telemetry::new(
+    let mut t = Onboard::new(
         Synthetic { index: 0, seed: 1 },
         layout(),
         config(Encoding::Rice),
@@ -305,7 +307,7 @@ fn overruns_are_reported_and_blocks_stay_contiguous() {
 #[test]
 fn commands_over_the_uplink() {
     let mut record: Box<Record<9, 5120>> = Box::new(Record::new());
-    let mut t = Telemetry::new(
+    let mut t = Onboard::new(
         Synthetic { index: 0, seed: 1 },
         layout(),
         config(Encoding::Rice),
@@ -316,7 +318,7 @@ fn commands_over_the_uplink() {
         budget: None,
         left: 0,
     };
-    let send = |t: &mut Telemetry<'_, Synthetic, 9, 5120>, c: Command| {
+    let send = |t: &mut Onboard<'_, Synthetic, 9, 5120>, c: Command| {
         let mut buf = [0u8; wire::MAX_COMMAND_FRAME];
         let n = wire::encode_command(0, c, &mut buf).unwrap();
         buf[..n].iter().for_each(|&b| t.receive(b));

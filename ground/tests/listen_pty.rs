@@ -218,9 +218,11 @@ fn the_port_vanishes_and_returns() {
 /// it, `listen --auto-replay` asks for every gap and the firmware's record fills them.
 #[test]
 fn auto_replay_after_the_drop_fills_every_gap() {
+    use freedrop_firmware::config::Config;
     use freedrop_firmware::layout::standard_9;
+    use freedrop_firmware::onboard::Onboard;
     use freedrop_firmware::record::Record;
-    use freedrop_firmware::telemetry::{Config, Fault, SampleSource, Telemetry};
+    use freedrop_firmware::source::{Fault, SampleSource};
     use freedrop_shared::wire::Encoding;
     use nix::fcntl::{FcntlArg, OFlag, fcntl};
     use std::io::Read;
@@ -298,9 +300,9 @@ fn auto_replay_after_the_drop_fills_every_gap() {
         description_every_us: 1_000_000,
         housekeeping_every_us: 1_000_000,
     };
-    let mut t = Telemetry::new(Noise(7), standard_9([1.0, 0.0, 0.0]), cfg, &mut record);
+    let mut t = Onboard::new(Noise(7), standard_9([1.0, 0.0, 0.0]), cfg, &mut record);
     let mut rx = [0u8; 256];
-    let mut feed = |t: &mut Telemetry<'_, Noise, 9, 5120>| {
+    let mut feed = |t: &mut Onboard<'_, Noise, 9, 5120>| {
         if let Ok(n) = (&master).read(&mut rx) {
             rx[..n].iter().for_each(|&b| t.receive(b));
         }

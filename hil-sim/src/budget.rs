@@ -3,9 +3,11 @@
 //! through the sensor models, packed and framed exactly as the board does it.
 use crate::sensors::{ChannelModel, Input, rng};
 use crate::sim::{SimError, Simulation};
+use freedrop_firmware::config::Config;
 use freedrop_firmware::layout::{Layout, nose_9, standard_9};
+use freedrop_firmware::onboard::Onboard;
 use freedrop_firmware::record::Record;
-use freedrop_firmware::telemetry::{Config, Fault, SampleSource, Telemetry};
+use freedrop_firmware::source::{Fault, SampleSource};
 use freedrop_ground::case::{AccelLocation, Case};
 use freedrop_shared::wire::Encoding;
 
@@ -261,7 +263,7 @@ pub fn capture(
         description_every_us: 1_000_000,
         housekeeping_every_us: 1_000_000,
     };
-    let mut t = Telemetry::new(
+    let mut t = Onboard::new(
         Feed {
             sets: counts,
             next: 0,

@@ -332,7 +332,7 @@ where
                 }
             }
             ToHost::Report(r) => {
-                settle(u64::from(r.bytes_sent), &mut link, &mut carried)?;
+                settle(u64::from(r.counters.bytes_sent), &mut link, &mut carried)?;
                 reports.push(r);
                 break;
             }
@@ -340,7 +340,7 @@ where
     }
     // replays
     let mut rounds = 0;
-    let mut commands = reports.last().map_or(0, |r: &Report| r.commands);
+    let mut commands = reports.last().map_or(0, |r: &Report| r.counters.commands);
     while spec.replay && rounds < 8 {
         let (_, a) = decode_bytes(&link.channel.received);
         let gaps = a.replay_requests();
@@ -377,8 +377,8 @@ where
             let ToHost::Report(r) = port.next(timeout)? else {
                 continue;
             };
-            if r.commands >= commands {
-                settle(u64::from(r.bytes_sent), &mut link, &mut carried)?;
+            if r.counters.commands >= commands {
+                settle(u64::from(r.counters.bytes_sent), &mut link, &mut carried)?;
                 reports.push(r);
                 break;
             }

@@ -5,13 +5,15 @@
 use crate::budget::{Feed, Sampled, layout_for, sample_drop};
 use crate::channel::{Channel, LinkSpec, Uart};
 use crate::sim::SimError;
+use freedrop_firmware::config::Config;
 use freedrop_firmware::layout::Layout;
+use freedrop_firmware::onboard::Onboard;
 use freedrop_firmware::record::Record;
-use freedrop_firmware::telemetry::{Config, Counters, Telemetry};
 use freedrop_ground::assemble::Assembly;
 use freedrop_ground::case::Case;
 use freedrop_ground::decode::decode_bytes;
 use freedrop_ground::deframe::Deframer;
+use freedrop_shared::counters::Counters;
 use freedrop_shared::wire::{Command, Encoding};
 use serde::Serialize;
 
@@ -133,7 +135,7 @@ pub fn run_inproc(
         description_every_us: 1_000_000,
         housekeeping_every_us: 1_000_000,
     };
-    let mut t = Telemetry::new(
+    let mut t = Onboard::new(
         Feed::new(sampled.counts.clone()),
         layout.clone(),
         fw,
@@ -162,7 +164,7 @@ pub fn run_inproc(
     let live_bytes = uart.sent.len();
     t.disarm();
     let mut now = (n as f64 * dt_us) as u64;
-    let drain = |t: &mut Telemetry<'_, Feed, 9, 5120>,
+    let drain = |t: &mut Onboard<'_, Feed, 9, 5120>,
                  uart: &mut Uart,
                  channel: &mut Channel,
                  now: &mut u64| {
@@ -315,20 +317,16 @@ pub fn run_remote(
         target_report: Some(last),
         sampled,
         layout,
-        bytes_sent: last.bytes_sent as usize,
-        live_bytes: first.bytes_sent as usize,
+        bytes_sent: last.counters.bytes_sent as usize,
+        live_bytes: first.counters.bytes_sent as usize,
         faults: out.faults,
         capture: out.received,
         deframer,
         assembly,
         counters: Counters {
-            sampled: last.sampled,
-            missed: last.missed,
-            unsent: first.unsent,
-            frames: last.frames,
-            dropped_frames: first.dropped_frames,
-            bytes_sent: last.bytes_sent,
-            commands: last.commands,
+            unsent: first.counters.unsent,
+            dropped_frames: first.counters.dropped_frames,
+            ..last.counters
         },
         replay_rounds: out.replay_rounds,
         model_time_s: last.elapsed_ns as f64 * 1e-9,
@@ -338,7 +336,8 @@ pub fn run_remote(
 /// The work a remote target reported, per sample set.
 #[derive(Clone, Debug, Serialize)]
 pub struct TargetWork {
-    /// The target's report as it came.
+    /// The target's report as it came (in summary.json its fields in one level).
+    #[serde(serialize_with = "flat_report")]
     pub report: freedrop_shared::hil::Report,
     /// Sample interrupt per set, ns (QEMU icount shift=0: instructions).
     pub tick_ns_per_set: f64,
@@ -346,6 +345,38 @@ pub struct TargetWork {
     pub main_ns_per_set: f64,
     /// HIL port receive per set, ns (the HIL's own cost, not a flight build's).
     pub hil_ns_per_set: f64,
+}
+
+/// A report as one level of fields, the counters' first: summary.json's `target_work.report`
+/// as it was before the counters had their own type.
+fn flat_report<S: serde::Serializer>(
+    r: &freedrop_shared::hil::Report,
+    s: S,
+) -> Result<S::Ok, S::Error> {
+    use serde::ser::SerializeMap;
+    let c = &r.counters;
+    let mut m = s.serialize_map(Some(12))?;
+    for (k, v) in [
+        ("sampled", c.sampled),
+        ("missed", c.missed),
+        ("unsent", c.unsent),
+        ("frames", c.frames),
+        ("dropped_frames", c.dropped_frames),
+        ("bytes_sent", c.bytes_sent),
+        ("commands", c.commands),
+        ("stalls", r.stalls),
+    ] {
+        m.serialize_entry(k, &v)?;
+    }
+    for (k, v) in [
+        ("elapsed_ns", r.elapsed_ns),
+        ("tick_ns", r.tick_ns),
+        ("hil_ns", r.hil_ns),
+        ("idle_ns", r.idle_ns),
+    ] {
+        m.serialize_entry(k, &v)?;
+    }
+    m.end()
 }
 
 /// Error of one channel's decoded values against the truth.
@@ -496,7 +527,7 @@ pub fn summarise(case: &Case, cfg: &RunConfig, out: &RunOutput) -> Summary {
         frames_bad: out.deframer.stats.frames_bad,
         channels,
         target_work: out.target_report.map(|r| {
-            let n = f64::from(r.sampled.max(1));
+            let n = f64::from(r.counters.sampled.max(1));
             let main = r
                 .elapsed_ns
                 .saturating_sub(r.tick_ns + r.hil_ns + r.idle_ns);
@@ -507,5 +538,38 @@ pub fn summarise(case: &Case, cfg: &RunConfig, out: &RunOutput) -> Summary {
                 hil_ns_per_set: r.hil_ns as f64 / n,
             }
         }),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use freedrop_shared::hil::Report;
+
+    #[test]
+    fn summary_json_keeps_the_report_in_one_level() {
+        // every field its own value, to see the order
+        let mut report = Report::default();
+        let c = &mut report.counters;
+        (c.sampled, c.missed, c.unsent, c.frames) = (1, 2, 3, 4);
+        (c.dropped_frames, c.bytes_sent, c.commands) = (5, 6, 7);
+        report.stalls = 8;
+        (report.elapsed_ns, report.tick_ns) = (9, 10);
+        (report.hil_ns, report.idle_ns) = (11, 12);
+        let w = TargetWork {
+            report,
+            tick_ns_per_set: 0.5,
+            main_ns_per_set: 0.25,
+            hil_ns_per_set: 0.125,
+        };
+        assert_eq!(
+            serde_json::to_string(&w).unwrap(),
+            concat!(
+                r#"{"report":{"sampled":1,"missed":2,"unsent":3,"frames":4,"dropped_frames":5,"#,
+                r#""bytes_sent":6,"commands":7,"stalls":8,"elapsed_ns":9,"tick_ns":10,"#,
+                r#""hil_ns":11,"idle_ns":12},"tick_ns_per_set":0.5,"main_ns_per_set":0.25,"#,
+                r#""hil_ns_per_set":0.125}"#
+            )
+        );
     }
 }

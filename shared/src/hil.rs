@@ -7,6 +7,7 @@
 //! what the host has sent ([`ToTarget::Sets`]), so a run does not depend on how fast either
 //! side is; the target's timer stops while it waits for data (QEMU), or the board reports the
 //! wait as an overrun (real time cannot stop).
+use crate::counters::Counters;
 use crate::wire::{CRC, Encoding, WireError};
 use serde::{Deserialize, Serialize};
 
@@ -97,20 +98,8 @@ pub enum ToHost {
 /// What the target did, for the summary and the benchmarks.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Report {
-    /// Sample sets taken.
-    pub sampled: u32,
-    /// Sets skipped by overruns.
-    pub missed: u32,
-    /// Sets whose frames were dropped for want of link capacity.
-    pub unsent: u32,
-    /// Frames queued.
-    pub frames: u32,
-    /// Frames dropped.
-    pub dropped_frames: u32,
-    /// Bytes handed to the telemetry port.
-    pub bytes_sent: u32,
-    /// Uplink commands carried out since arming.
-    pub commands: u32,
+    /// The firmware core's counters since arming (on the wire: its seven fields, in order).
+    pub counters: Counters,
     /// Times the sampler waited for the host.
     pub stalls: u32,
     /// Target time from arming to the report, ns (timer time; waits for the host excluded).
@@ -235,7 +224,10 @@ mod tests {
                 count: 50,
             },
             ToHost::Report(Report {
-                sampled: 2000,
+                counters: Counters {
+                    sampled: 2000,
+                    ..Counters::default()
+                },
                 elapsed_ns: 1_000_000_000,
                 ..Report::default()
             }),
@@ -280,7 +272,61 @@ mod tests {
         );
     }
 
+    #[test]
+    fn the_report_keeps_its_bytes() {
+        // postcard: each field a varint, in order (300 = AC 02)
+        let r = Report {
+            counters: Counters {
+                sampled: 1,
+                missed: 2,
+                unsent: 3,
+                frames: 4,
+                dropped_frames: 5,
+                bytes_sent: 6,
+                commands: 7,
+            },
+            stalls: 300,
+            elapsed_ns: 9,
+            tick_ns: 10,
+            hil_ns: 11,
+            idle_ns: 12,
+        };
+        let mut buf = [0u8; 128];
+        let bytes = postcard::to_slice(&r, &mut buf).unwrap();
+        assert_eq!(bytes, [1, 2, 3, 4, 5, 6, 7, 0xAC, 0x02, 9, 10, 11, 12]);
+    }
+
     proptest! {
+        /// The report's bytes are those of its twelve fields in a row, as before the counters
+        /// had their own type.
+        #[test]
+        fn the_report_is_written_as_its_flat_fields(
+            v in any::<[u32; 8]>(),
+            ns in any::<[u64; 4]>(),
+        ) {
+            let [sampled, missed, unsent, frames, dropped_frames, bytes_sent, commands, stalls] = v;
+            let [elapsed_ns, tick_ns, hil_ns, idle_ns] = ns;
+            let counters = Counters {
+                sampled,
+                missed,
+                unsent,
+                frames,
+                dropped_frames,
+                bytes_sent,
+                commands,
+            };
+            let r = Report { counters, stalls, elapsed_ns, tick_ns, hil_ns, idle_ns };
+            // the old layout: eight u32 and four u64 in a row (an array is written as a tuple)
+            let flat = (v, ns);
+            let (mut a, mut b) = ([0u8; 128], [0u8; 128]);
+            prop_assert_eq!(
+                postcard::to_slice(&r, &mut a).unwrap(),
+                postcard::to_slice(&flat, &mut b).unwrap()
+            );
+            let mut m = [0u8; 128];
+            prop_assert_eq!(round(&ToHost::Report(r), &mut m), ToHost::Report(r));
+        }
+
         #[test]
         fn need_round_trips(first in any::<u32>(), count in any::<u16>()) {
             let mut buf = [0u8; 32];

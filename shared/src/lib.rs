@@ -15,6 +15,7 @@
 //!   points (Eq. 20), angular acceleration from a pair of accelerometers.
 //! - [`airdata`]: store velocity relative to the air mass, ALPHAS, BETAS, VTOTBW, QA (Eqs. 11–16).
 //! - [`coefficients`]: aerodynamic loads ↔ coefficients with damping removal (Eqs. 17–18).
+//! - [`counters`]: the firmware core's counters since arming (the core's, the HIL report's).
 //! - [`atmosphere`]: the U.S. Standard Atmosphere, 1976, to 65,617 ft, English units.
 //! - [`scaling`]: Froude, heavy and light scaling laws, both directions (Appendix A).
 //! - [`dynamics`]: the equations of motion about the cg (Eqs. 5, 6, 10).
@@ -32,6 +33,7 @@ pub mod airdata;
 pub mod atmosphere;
 pub mod axes;
 pub mod coefficients;
+pub mod counters;
 pub mod dynamics;
 // The HIL sensor port runs in the firmware's receive interrupt: no panicking constructs either.
 #[cfg_attr(

@@ -1,9 +1,11 @@
 //! Stream-level behaviour of the ground decoder: replays merged by sample index, sequence
 //! wrap-around, a firmware restart mid-capture, a capture that begins mid-frame, a second
 //! sample rate in one capture — on captures made by the firmware core.
+use freedrop_firmware::config::Config;
 use freedrop_firmware::layout::standard_9;
+use freedrop_firmware::onboard::Onboard;
 use freedrop_firmware::record::Record;
-use freedrop_firmware::telemetry::{Config, Fault, SampleSource, Telemetry};
+use freedrop_firmware::source::{Fault, SampleSource};
 use freedrop_ground::decode::{decode_bytes, write_outputs};
 use freedrop_hil::budget::CountingLink;
 use freedrop_shared::wire::{self, Body, Command, Encoding};
@@ -34,7 +36,7 @@ fn cfg(rate: u32) -> Config {
     }
 }
 
-fn command(t: &mut Telemetry<'_, Ramp, 9, 5120>, c: Command) {
+fn command(t: &mut Onboard<'_, Ramp, 9, 5120>, c: Command) {
     let mut buf = [0u8; wire::MAX_COMMAND_FRAME];
     let n = wire::encode_command(0, c, &mut buf).unwrap();
     buf[..n].iter().for_each(|&b| t.receive(b));
@@ -43,7 +45,7 @@ fn command(t: &mut Telemetry<'_, Ramp, 9, 5120>, c: Command) {
 /// `sets` sets at `rate`; a rate change after `change` sets if given.
 fn stream(sets: u32, rate: u32, change: Option<(u32, u32)>) -> Vec<u8> {
     let mut record: Box<Record<9, 5120>> = Box::default();
-    let mut t = Telemetry::new(Ramp(0), standard_9([1.0, 0.0, 0.0]), cfg(rate), &mut record);
+    let mut t = Onboard::new(Ramp(0), standard_9([1.0, 0.0, 0.0]), cfg(rate), &mut record);
     let mut link = CountingLink::default();
     t.arm(0);
     let mut now = 0u64;
@@ -167,7 +169,7 @@ fn sequence_numbers_wrap_without_a_gap() {
 fn replayed_frames_merge_with_live_ones() {
     // A throttled link drops frames; the replay re-sends them; one capture holds both.
     let mut record: Box<Record<9, 5120>> = Box::default();
-    let mut t = Telemetry::new(Ramp(0), standard_9([1.0, 0.0, 0.0]), cfg(2000), &mut record);
+    let mut t = Onboard::new(Ramp(0), standard_9([1.0, 0.0, 0.0]), cfg(2000), &mut record);
     struct Slow(Vec<u8>, usize);
     impl embedded_hal_nb::serial::ErrorType for Slow {
         type Error = core::convert::Infallible;

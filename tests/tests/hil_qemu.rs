@@ -50,7 +50,11 @@ fn runs_204_and_206_under_qemu() {
             "{run}"
         );
         let w = s.target_work.as_ref().expect("QEMU reports its work");
-        assert_eq!((w.report.sampled, w.report.missed), (2581, 0), "{run}");
+        assert_eq!(
+            (w.report.counters.sampled, w.report.counters.missed),
+            (2581, 0),
+            "{run}"
+        );
         // the target's clock: 2,581 sets at 10,000 sets/s are 0.2581 s of it, plus the drain of
         // at most the 8 KiB transmit queue at 92,160 bytes/s; its parts add up within it
         let r = w.report;

@@ -101,7 +101,11 @@ fn one_second_at_2000_sets_per_s_count_for_count() {
                 eprintln!("{} {} {:?}", e.sample, e.time_us, e.kind);
             }
         }
-        assert_eq!((r.sampled, r.missed, r.unsent), (2000, 0, 0), "{r:?}");
+        assert_eq!(
+            (r.counters.sampled, r.counters.missed, r.counters.unsent),
+            (2000, 0, 0),
+            "{r:?}"
+        );
         assert_eq!(out.clean, out.received, "no link faults modelled");
         let (d, a) = decode_bytes(&out.received);
         assert_eq!(d.stats.frames_bad, 0);
@@ -136,7 +140,7 @@ fn a_throttled_link_drops_whole_frames_counted_exactly_and_a_replay_returns_them
         timeout_s: 30.0,
     };
     let out = run(&spec);
-    let live = out.reports[0];
+    let live = out.reports[0].counters;
     assert_eq!((live.sampled, live.missed), (2000, 0));
     assert!(live.unsent > 0 && live.dropped_frames > 0, "{live:?}");
     // The live stream: its bytes are the prefix of the capture up to the first report.

@@ -116,9 +116,9 @@ mod app {
     use super::*;
     use crate::radio::{Link, Port, RX_DROPPED, RX_ERRORS, RX_QUEUE, TX_QUEUE};
     use core::sync::atomic::{AtomicU32, Ordering};
+    use freedrop_firmware::config::Config;
     use freedrop_firmware::layout::standard_9;
     use freedrop_firmware::record::Record;
-    use freedrop_firmware::telemetry::Config;
     use freedrop_shared::wire::Encoding;
     use heapless::spsc::{Consumer, Queue};
     use stm32f4xx_hal::gpio::{Edge, Input, PC1, PC3, PinState, Speed};

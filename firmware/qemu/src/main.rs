@@ -29,11 +29,12 @@ use core::sync::atomic::{AtomicBool, AtomicPtr, Ordering};
 use cortex_m_rt::entry;
 use critical_section::{CriticalSection, Mutex};
 use defmt_semihosting as _;
+use freedrop_firmware::config::Config;
 use freedrop_firmware::layout::{nose_9, standard_9};
 use freedrop_firmware::packer::Packer;
 use freedrop_firmware::record::Record;
 use freedrop_firmware::sampler::{Lock, Sampler};
-use freedrop_firmware::telemetry::{Config, Fault, SampleSource};
+use freedrop_firmware::source::{Fault, SampleSource};
 use freedrop_shared::hil::{
     self, LayoutKind, MAX_BATCH, MAX_MESSAGE, Report, Setup, ToHost, ToTarget,
 };
@@ -423,7 +424,7 @@ fn message(cs: CriticalSection<'_>, rx: &mut [u8]) {
 }
 
 /// The telemetry port, throttled to `bps` bytes per second of target time (0: unthrottled).
-struct Telemetry {
+struct TelemetryPort {
     bps: u64,
     from: u64,
     sent: u64,
@@ -432,11 +433,11 @@ struct Telemetry {
     allowed: u64,
 }
 
-impl embedded_hal_nb::serial::ErrorType for Telemetry {
+impl embedded_hal_nb::serial::ErrorType for TelemetryPort {
     type Error = core::convert::Infallible;
 }
 
-impl embedded_hal_nb::serial::Write<u8> for Telemetry {
+impl embedded_hal_nb::serial::Write<u8> for TelemetryPort {
     fn write(&mut self, b: u8) -> nb::Result<(), Self::Error> {
         if self.bps > 0 && self.sent >= self.allowed {
             self.allowed = now_ticks().saturating_sub(self.from) * self.bps / PCLK;
@@ -463,13 +464,7 @@ fn report(packer: &Packer<C>, shared: &'static Shared, armed_at: u64) -> Report 
         let c = CLOCK.borrow(cs).get();
         let ns = |t: u64| t * (1_000_000_000 / PCLK);
         Report {
-            sampled: k.sampled,
-            missed: k.missed,
-            unsent: k.unsent,
-            frames: k.frames,
-            dropped_frames: k.dropped_frames,
-            bytes_sent: k.bytes_sent,
-            commands: k.commands,
+            counters: k,
             stalls: FEED.borrow_ref(cs).stalls,
             elapsed_ns: ns(now.saturating_sub(armed_at)),
             tick_ns: ns(c.tick),
@@ -537,7 +532,7 @@ fn main() -> ! {
     TIMER1.start(u32::MAX, false);
     start_sampling(PCLK / u64::from(rate));
     let start = now_ticks();
-    let mut link = Telemetry {
+    let mut link = TelemetryPort {
         bps: u64::from(setup.link_bytes_per_s),
         from: start,
         sent: 0,
@@ -583,9 +578,9 @@ fn main() -> ! {
             });
             defmt::info!(
                 "report: {} sampled, {} unsent, {} frames dropped, {} stalls",
-                r.sampled,
-                r.unsent,
-                r.dropped_frames,
+                r.counters.sampled,
+                r.counters.unsent,
+                r.counters.dropped_frames,
                 r.stalls
             );
         }

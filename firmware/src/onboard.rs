@@ -1,5 +1,6 @@
-//! The firmware's sampling core: a fixed-rate sampler driven by the hardware timer, the RAM
-//! record, the block packer and the frame scheduler, and the uplink command handler.
+//! The sampler and the packer in one value, for hosts: [`Onboard`] runs both halves of the
+//! firmware core from one caller (HIL in-process, tests, examples) that calls
+//! [`Onboard::tick`] and [`Onboard::poll`] in turn.
 //!
 //! The work splits the way a board runs it, into two halves that share only the sampler:
 //! - [`Sampler`] (`sampler`), from the sample-timer interrupt: reads one sample set from the
@@ -10,109 +11,30 @@
 //!   without ever blocking. When the link falls behind, whole sample frames are dropped and
 //!   counted (`unsent`), never half-sent; they stay in the record for a replay.
 //!
-//! This module holds what both halves use, and [`Telemetry`], the two in one value for hosts
-//! (HIL in-process, tests) that call `tick` and `poll` in turn.
+//! A board with a timer interrupt uses the halves directly, as the QEMU and Feather builds do.
+use crate::config::Config;
 use crate::layout::Layout;
 use crate::packer::Packer;
 use crate::record::Record;
 use crate::sampler::Sampler;
+use crate::source::SampleSource;
 use embedded_hal_nb::serial::Write;
-use freedrop_shared::wire::{Command, Encoding, FirmwareVersion};
+use freedrop_shared::counters::Counters;
+use freedrop_shared::wire::Command;
 
-/// Most sample sets in one block.
-pub const MAX_BLOCK: usize = 128;
-/// Bytes of the transmit queue.
-pub const TX_BYTES: usize = 8192;
-
-/// Where a sample set comes from: the board's drivers, or the host in HIL.
-pub trait SampleSource<const C: usize> {
-    /// Read one sample set. On a fault, the channel and a driver code; the set is then
-    /// recorded as read (zeros where nothing was read).
-    fn read(&mut self, out: &mut [i16; C]) -> Result<(), Fault>;
-
-    /// Battery (mV) and board temperature (0.01 °C), if the board measures them.
-    fn housekeeping(&mut self) -> Option<(u16, i16)> {
-        None
-    }
-}
-
-/// A sensor fault.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Fault {
-    /// Channel.
-    pub channel: u8,
-    /// Driver-specific code.
-    pub code: u8,
-}
-
-/// Bit c set when channel c of `set` is at or beyond its saturation count (|count|, as the
-/// layout gives them).
-pub fn saturation_mask<const C: usize>(set: &[i16; C], saturation: &[u16; C]) -> u32 {
-    let mut m = 0;
-    for (c, (&v, &s)) in set.iter().zip(saturation.iter()).enumerate() {
-        if v.unsigned_abs() >= s {
-            m |= 1 << c;
-        }
-    }
-    m
-}
-
-/// Settings.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Config {
-    /// Model identifier sent in the self-description.
-    pub model_id: &'static str,
-    /// Sample sets per second.
-    pub sample_rate_hz: u32,
-    /// Sample sets per block (1..=MAX_BLOCK).
-    pub block_len: u16,
-    /// Block encoding.
-    pub encoding: Encoding,
-    /// Self-description interval, µs (about 1 s).
-    pub description_every_us: u64,
-    /// Housekeeping interval, µs.
-    pub housekeeping_every_us: u64,
-}
-
-/// The firmware's version, from Cargo.
-pub const FIRMWARE: FirmwareVersion = FirmwareVersion {
-    major: 0,
-    minor: 1,
-    patch: 0,
-};
-
-/// Counters for the summary and the benchmarks.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct Counters {
-    /// Sample sets taken.
-    pub sampled: u32,
-    /// Sample sets skipped by overruns.
-    pub missed: u32,
-    /// Sample sets whose frames were dropped for want of link capacity.
-    pub unsent: u32,
-    /// Frames queued.
-    pub frames: u32,
-    /// Frames dropped.
-    pub dropped_frames: u32,
-    /// Bytes handed to the link.
-    pub bytes_sent: u32,
-    /// Uplink commands carried out since arming.
-    pub commands: u32,
-}
-
-/// The sampling core for `C` channels with a record of `R` sets, both halves in one value for
-/// hosts and simple loops that call [`Telemetry::tick`] and [`Telemetry::poll`] in turn. A
-/// board with a timer interrupt uses the halves, [`Sampler`] and [`Packer`], directly.
-pub struct Telemetry<'r, S, const C: usize, const R: usize> {
+/// The firmware core for `C` channels with a record of `R` sets, both halves in one value for
+/// hosts and simple loops that call [`Onboard::tick`] and [`Onboard::poll`] in turn. A board
+/// with a timer interrupt uses the halves, [`Sampler`] and [`Packer`], directly.
+pub struct Onboard<'r, S, const C: usize, const R: usize> {
     sampler: Sampler<'r, S, C, R>,
     packer: Packer<C>,
 }
 
-impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Telemetry<'r, S, C, R> {
+impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Onboard<'r, S, C, R> {
     /// A core over `source`, describing its channels with `layout` (which must have `C`
-    /// entries), recording into `record`. Disarmed until [`Telemetry::arm`] or an Arm command.
+    /// entries), recording into `record`. Disarmed until [`Onboard::arm`] or an Arm command.
     pub fn new(source: S, layout: Layout, cfg: Config, record: &'r mut Record<C, R>) -> Self {
-        Telemetry {
+        Onboard {
             sampler: Sampler::new(source, &layout, &cfg, record),
             packer: Packer::new(layout, cfg),
         }
