@@ -1,0 +1,187 @@
+//! The target's clock: TIMER1 free-running at the 25 MHz peripheral clock as the time base
+//! (stopped, with the sample timer, while the sampler waits for the host, so the target's time
+//! does not depend on the host's speed); TIMER0's sample schedule; where the time goes (sample
+//! interrupt, HIL port, idle); and the main loop's idle wait, which every interrupt ends.
+use crate::an386::Timer;
+use core::cell::Cell;
+use core::sync::atomic::{AtomicBool, Ordering};
+use critical_section::{CriticalSection, Mutex};
+
+/// Timer clock, Hz.
+pub const PCLK: u64 = 25_000_000;
+
+/// The sample timer.
+pub const TIMER0: Timer = Timer(0x4000_0000);
+/// The time base.
+const TIMER1: Timer = Timer(0x4000_1000);
+
+/// Time accounting, in timer ticks (40 ns).
+#[derive(Clone, Copy)]
+pub struct Clock {
+    /// TIMER1 reading at the last look, and the ticks before it
+    last: u32,
+    base: u64,
+    /// In the sample-timer interrupt.
+    pub tick: u64,
+    /// In the HIL port's receive interrupt.
+    pub hil: u64,
+    /// Idle in the main loop.
+    pub idle: u64,
+}
+
+static CLOCK: Mutex<Cell<Clock>> = Mutex::new(Cell::new(Clock {
+    // TIMER1 reads 0 until started (then u32::MAX and down)
+    last: 0,
+    base: 0,
+    tick: 0,
+    hil: 0,
+    idle: 0,
+}));
+
+/// The sample timer's schedule, timer ticks.
+#[derive(Clone, Copy)]
+pub struct Schedule {
+    /// The next deadline.
+    pub deadline: u64,
+    /// The period.
+    pub period: u64,
+}
+
+static SCHEDULE: Mutex<Cell<Schedule>> = Mutex::new(Cell::new(Schedule {
+    deadline: 0,
+    period: 12_500,
+}));
+
+/// Set by every interrupt: ends the main loop's idle wait.
+static WOKE: AtomicBool = AtomicBool::new(false);
+
+/// Start the time base (with the run: no wraps lost while waiting for the setup).
+pub fn start() {
+    TIMER1.start(u32::MAX, false);
+}
+
+/// Program TIMER0 for the next deadline after `now` (a late tick skips the deadlines it
+/// missed: the sampler sees those as an overrun, as a board's periodic timer would make it).
+pub fn schedule(cs: CriticalSection<'_>, now: u64) {
+    let cell = SCHEDULE.borrow(cs);
+    let Schedule {
+        mut deadline,
+        period,
+    } = cell.get();
+    while deadline <= now {
+        deadline += period;
+    }
+    cell.set(Schedule { deadline, period });
+    TIMER0.start_at(
+        (deadline - now) as u32,
+        period.saturating_sub(1) as u32,
+        true,
+    );
+}
+
+/// The sample timer's schedule: the deadline of the tick now due, and the period.
+pub fn sample_schedule(cs: CriticalSection<'_>) -> Schedule {
+    SCHEDULE.borrow(cs).get()
+}
+
+/// Sample every `period` ticks from now.
+pub fn start_sampling(period: u64) {
+    critical_section::with(|cs| {
+        let now = ticks(cs);
+        SCHEDULE.borrow(cs).set(Schedule {
+            deadline: now + period,
+            period,
+        });
+        schedule(cs, now);
+    });
+}
+
+/// Stop the target's time (both timers) while the sampler waits for the host.
+pub fn freeze() {
+    TIMER1.enable(false);
+    TIMER0.enable(false);
+}
+
+/// Run the time base again (the sample timer is rescheduled after the tick).
+pub fn thaw() {
+    TIMER1.enable(true);
+}
+
+/// Timer ticks since boot (TIMER1 counts down from u32::MAX).
+pub fn ticks(cs: CriticalSection<'_>) -> u64 {
+    let cell = CLOCK.borrow(cs);
+    let mut c = cell.get();
+    let v = TIMER1.value();
+    c.base += u64::from(c.last.wrapping_sub(v));
+    c.last = v;
+    cell.set(c);
+    c.base
+}
+
+/// [`ticks`] in a critical section of its own.
+pub fn now_ticks() -> u64 {
+    critical_section::with(ticks)
+}
+
+/// Timer ticks in µs.
+pub fn us(ticks: u64) -> u64 {
+    ticks / (PCLK / 1_000_000)
+}
+
+/// The time accounted so far.
+pub fn accounted(cs: CriticalSection<'_>) -> Clock {
+    CLOCK.borrow(cs).get()
+}
+
+/// Add to the time accounting.
+pub fn account(f: impl FnOnce(&mut Clock)) {
+    critical_section::with(|cs| {
+        let cell = CLOCK.borrow(cs);
+        let mut c = cell.get();
+        f(&mut c);
+        cell.set(c);
+    });
+}
+
+/// End the main loop's idle wait (every interrupt that has work for it).
+pub fn wake() {
+    WOKE.store(true, Ordering::Release);
+}
+
+/// Idle until the next interrupt that wakes the main loop; the interrupts' own time is not
+/// idle time.
+pub fn idle() {
+    let (t0, isr0) = critical_section::with(|cs| {
+        let c = CLOCK.borrow(cs).get();
+        (ticks(cs), c.tick + c.hil)
+    });
+    // (not WFI: under -icount, QEMU 7.2 now and then misses the timer interrupt that
+    // should end a WFI, and the sampler sees an overrun; spinning costs wall time only)
+    WOKE.store(false, Ordering::Release);
+    while !WOKE.load(Ordering::Acquire) {
+        idle_block();
+    }
+    critical_section::with(|cs| {
+        let t1 = ticks(cs);
+        let cell = CLOCK.borrow(cs);
+        let mut c = cell.get();
+        let isr = (c.tick + c.hil).saturating_sub(isr0);
+        c.idle += t1.saturating_sub(t0).saturating_sub(isr);
+        cell.set(c);
+    });
+}
+
+/// 480 instructions of nothing, straight-line: QEMU's cost per translated block under icount
+/// made a three-instruction spin run about 20 times slower in wall time than this.
+#[inline(never)]
+fn idle_block() {
+    // SAFETY: no-ops.
+    unsafe {
+        core::arch::asm!(
+            ".rept 480",
+            "nop",
+            ".endr",
+            options(nomem, nostack, preserves_flags)
+        );
+    }
+}

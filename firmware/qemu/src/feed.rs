@@ -1,0 +1,154 @@
+//! The HIL sensor port: UART0 (QEMU's first `-serial`, RX IRQ 0 at a higher priority than the
+//! sample timer), over which the host sends the run's setup and the sample sets the sampler
+//! asks for (`docs/hil-protocol.md`). [`Feed`] is what it has delivered; its receive interrupt
+//! cuts messages at 0x00 and files them; [`send`] and [`top_up`] talk back.
+use crate::C;
+use crate::an386::Uart;
+use crate::clock::{self, now_ticks};
+use crate::ring::{FedSet, RING, Ring};
+use core::cell::RefCell;
+use critical_section::{CriticalSection, Mutex};
+use freedrop_shared::hil::{self, MAX_BATCH, MAX_MESSAGE, Setup, ToHost, ToTarget};
+use freedrop_shared::wire::samples;
+
+/// The HIL port.
+pub const HIL: Uart = Uart(0x4000_4000);
+
+/// Sets asked for ahead of the sampler.
+const AHEAD: u32 = 3 * MAX_BATCH as u32;
+const _: () = assert!(RING as u32 >= AHEAD + MAX_BATCH as u32);
+
+/// What the HIL port has delivered.
+pub struct Feed {
+    /// the sets received, by index modulo `RING` (whatever order they come in)
+    pub sets: Ring,
+    /// sets up to this index have been asked for
+    requested: u32,
+    /// The run's settings, once sent.
+    pub setup: Option<Setup>,
+    /// The host has no more sets.
+    pub stop: bool,
+    /// A report is wanted.
+    pub report: bool,
+    /// The session is over.
+    pub exit: bool,
+    rejected: u32,
+    /// Times the sampler waited for the host.
+    pub stalls: u32,
+}
+
+/// The feed, shared by the HIL port's and the sample timer's interrupts and the main loop.
+pub static FEED: Mutex<RefCell<Feed>> = Mutex::new(RefCell::new(Feed {
+    sets: Ring::EMPTY,
+    requested: 0,
+    setup: None,
+    stop: false,
+    report: false,
+    exit: false,
+    rejected: 0,
+    stalls: 0,
+}));
+
+/// Receive buffer of the HIL port (the RX interrupt only).
+static RX: Mutex<RefCell<heapless::Vec<u8, MAX_MESSAGE>>> =
+    Mutex::new(RefCell::new(heapless::Vec::new()));
+
+/// Send a message on the HIL port (TX is shared by the interrupts: inside a critical section).
+pub fn send(cs: CriticalSection<'_>, msg: &ToHost) {
+    let _ = cs;
+    let mut buf = [0u8; 96];
+    if let Ok(n) = hil::encode(msg, &mut buf) {
+        for &b in buf.iter().take(n) {
+            HIL.write_blocking(b);
+        }
+    }
+}
+
+/// Ask for sets so that those from `want` on, `AHEAD` of them, are requested.
+pub fn top_up(cs: CriticalSection<'_>, feed: &mut Feed, want: u32) {
+    if feed.requested.wrapping_sub(want) > AHEAD * 4 {
+        // behind `want` (an overrun jumped ahead) or far beyond it (a re-arm restarted)
+        feed.requested = want;
+    }
+    while feed.requested.wrapping_sub(want) < AHEAD {
+        let first = feed.requested;
+        send(
+            cs,
+            &ToHost::Need {
+                first,
+                count: MAX_BATCH as u16,
+            },
+        );
+        feed.requested = first.wrapping_add(MAX_BATCH as u32);
+    }
+}
+
+/// The HIL port's receive interrupt: cut messages at 0x00 and act on them.
+#[unsafe(no_mangle)]
+extern "C" fn UART0_RX_IRQ() {
+    let start = now_ticks();
+    HIL.clear_interrupts();
+    critical_section::with(|cs| {
+        let mut rx = RX.borrow_ref_mut(cs);
+        while let Some(b) = HIL.read() {
+            if b != 0 {
+                if rx.push(b).is_err() {
+                    rx.clear();
+                    FEED.borrow_ref_mut(cs).rejected += 1;
+                }
+                continue;
+            }
+            if !rx.is_empty() {
+                message(cs, &mut rx);
+            }
+            rx.clear();
+        }
+    });
+    let end = now_ticks();
+    clock::account(|c| c.hil += end.wrapping_sub(start));
+}
+
+fn message(cs: CriticalSection<'_>, rx: &mut [u8]) {
+    let mut feed = FEED.borrow_ref_mut(cs);
+    let msg = match hil::decode::<ToTarget<'_>>(rx) {
+        Ok(m) => m,
+        Err(_) => {
+            feed.rejected += 1;
+            return;
+        }
+    };
+    // Sets wake nobody: the sampler takes them at its tick, and the main loop, woken by the
+    // tick as on a board, is not run once per HIL message.
+    if !matches!(msg, ToTarget::Sets { .. }) {
+        clock::wake();
+    }
+    match msg {
+        ToTarget::Setup(s) => feed.setup = Some(s),
+        ToTarget::Sets {
+            first,
+            count,
+            encoding,
+            release,
+            data,
+        } => {
+            let n = usize::from(count).min(MAX_BATCH);
+            let mut buf = [0i16; MAX_BATCH * C];
+            if samples::decode(data, n, C, encoding, &mut buf).is_err() {
+                feed.rejected += 1;
+                return;
+            }
+            for (k, set) in buf.chunks_exact(C).take(n).enumerate() {
+                let mut s = [0i16; C];
+                s.copy_from_slice(set);
+                let fed = FedSet {
+                    set: s,
+                    release: release == Some(k as u16),
+                };
+                feed.sets.put(first.wrapping_add(k as u32), fed);
+            }
+        }
+        ToTarget::Stop => feed.stop = true,
+        ToTarget::Report => feed.report = true,
+        ToTarget::Exit => feed.exit = true,
+    }
+}
