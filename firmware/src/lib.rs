@@ -16,7 +16,8 @@
 //!   HIL report shares;
 //! - [`record`]: the RAM record of the drop;
 //! - [`link`]: whole-frame transmit queue and uplink receiver;
-//! - [`layout`]: channel tables (nine-channel tank, gyro-free six-accelerometer);
+//! - [`layout`]: channel tables (nine-channel tank, gyro-free six-accelerometer), saturation
+//!   masks;
 //! - [`drivers`]: ADXL375 and AD7689.
 //!
 //! No panicking paths outside tests: the crate denies `unwrap`, `expect`, `panic!`, indexing
