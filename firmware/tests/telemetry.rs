@@ -1,87 +1,16 @@
-//! The sampling core on the host: a synthetic source, a link that can be throttled, and the
-//! stream decoded with `shared::wire` — no sample lost, changed or invented; drops counted
+//! The sampling core on the host: a synthetic source and a link that can be throttled (the
+//! doubles of `freedrop-tests`), and the stream decoded with `shared::wire` — no sample lost, changed or invented; drops counted
 //! exactly; replay fills the gaps; overruns reported.
 use freedrop_firmware::layout::{Layout, standard_9};
 use freedrop_firmware::record::Record;
-use freedrop_firmware::telemetry::{Config, Fault, SampleSource, Telemetry};
+use freedrop_firmware::telemetry::{Config, Telemetry};
 use freedrop_shared::wire::{self, Body, Command, Encoding, EventKind, Frame, VERSION};
+use freedrop_tests::firmware::uplink;
+use freedrop_tests::{Link, Synthetic};
 use std::collections::BTreeMap;
 
-/// A tumbling-tank-like signal: smooth sinusoids at tens of Hz plus deterministic noise.
-struct Synthetic {
-    index: u32,
-    seed: u64,
-}
-
-impl Synthetic {
-    fn value(index: u32, c: usize, seed: u64) -> i16 {
-        let t = f64::from(index) / 2000.0;
-        let mut x = seed ^ (u64::from(index) << 8) ^ c as u64;
-        x ^= x << 13;
-        x ^= x >> 7;
-        x ^= x << 17;
-        let noise = (x % 7) as f64 - 3.0;
-        let amp = [
-            800.0, 300.0, 1000.0, 50.0, 9000.0, 80.0, 16000.0, 400.0, 12000.0,
-        ][c % 9];
-        (amp * (2.0 * std::f64::consts::PI * (3.0 + c as f64) * t).sin() + noise).round() as i16
-    }
-}
-
-impl SampleSource<9> for Synthetic {
-    fn read(&mut self, out: &mut [i16; 9]) -> Result<(), Fault> {
-        for (c, o) in out.iter_mut().enumerate() {
-            *o = Self::value(self.index, c, self.seed);
-        }
-        self.index += 1;
-        Ok(())
-    }
-}
-
-/// A serial port that takes at most `budget` bytes per poll (None: unlimited).
-struct Link {
-    bytes: Vec<u8>,
-    budget: Option<usize>,
-    left: usize,
-}
-
-impl embedded_hal_nb::serial::ErrorType for Link {
-    type Error = core::convert::Infallible;
-}
-
-impl embedded_hal_nb::serial::Write<u8> for Link {
-    fn write(&mut self, b: u8) -> nb::Result<(), Self::Error> {
-        if self.budget.is_some() {
-            if self.left == 0 {
-                return Err(nb::Error::WouldBlock);
-            }
-            self.left -= 1;
-        }
-        self.bytes.push(b);
-        Ok(())
-    }
-    fn flush(&mut self) -> nb::Result<(), Self::Error> {
-        Ok(())
-    }
-}
-
-impl Link {
-    fn refill(&mut self) {
-        if let Some(b) = self.budget {
-            self.left = b;
-        }
-    }
-}
-
 fn config(encoding: Encoding) -> Config {
-    Config {
-        model_id: "TANK600-1/15",
-        sample_rate_hz: 2000,
-        block_len: 50,
-        encoding,
-        description_every_us: 1_000_000,
-        housekeeping_every_us: 1_000_000,
-    }
+    freedrop_tests::firmware::config("TANK600-1/15", 2000, 50, encoding)
 }
 
 fn layout() -> Layout {
@@ -140,12 +69,11 @@ fn run(
     seconds: f64,
 ) -> (Decoded, u32, u32, Box<Record<9, 5120>>) {
     let mut record: Box<Record<9, 5120>> = Box::new(Record::new());
-    let src = Synthetic { index: 0, seed: 42 };
+    let src = Synthetic::new(42);
     let mut t = Telemetry::new(src, layout(), config(encoding), &mut record);
-    let mut link = Link {
-        bytes: vec![],
-        budget,
-        left: 0,
+    let mut link = match budget {
+        Some(n) => Link::per_poll(n),
+        None => Link::unlimited(),
     };
     t.arm(0);
     let n = (seconds * 2000.0) as u64;
@@ -160,7 +88,7 @@ fn run(
     }
     let (sampled, unsent) = (t.counters().sampled, t.counters().unsent);
     drop(t);
-    (decode(&link.bytes), sampled, unsent, record)
+    (decode(link.bytes()), sampled, unsent, record)
 }
 
 #[test]
@@ -188,16 +116,12 @@ fn a_throttled_link_drops_whole_frames_counted_exactly_and_replay_fills_them() {
     // 2,000 × 9 raw samples need 36 kB/s; give the link 12 bytes per 500 µs (24 kB/s).
     let mut record: Box<Record<9, 5120>> = Box::new(Record::new());
     let mut t = Telemetry::new(
-        Synthetic { index: 0, seed: 7 },
+        Synthetic::new(7),
         layout(),
         config(Encoding::Raw),
         &mut record,
     );
-    let mut link = Link {
-        bytes: vec![],
-        budget: Some(12),
-        left: 0,
-    };
+    let mut link = Link::per_poll(12);
     t.arm(0);
     for i in 0..2000u64 {
         t.tick(i * 500);
@@ -213,7 +137,7 @@ fn a_throttled_link_drops_whole_frames_counted_exactly_and_replay_fills_them() {
         k += 1;
     }
     let unsent = t.counters().unsent;
-    let live = decode(&link.bytes);
+    let live = decode(link.bytes());
     assert!(
         unsent > 0,
         "the link was too slow: something must have been dropped"
@@ -239,19 +163,17 @@ fn a_throttled_link_drops_whole_frames_counted_exactly_and_replay_fills_them() {
             _ => ranges.push((i, 1)),
         }
     }
-    let start = link.bytes.len();
-    link.budget = None;
+    let start = link.bytes().len();
+    link.unlimit();
     for &(from, count) in &ranges {
-        let mut buf = [0u8; wire::MAX_COMMAND_FRAME];
-        let n = wire::encode_command(0, Command::Replay { from, count }, &mut buf).unwrap();
-        for &b in &buf[..n] {
+        for b in uplink(Command::Replay { from, count }) {
             t.receive(b);
         }
         for k in 0..50u64 {
             t.poll(2_000_000 + k * 500, &mut link);
         }
     }
-    let replayed = decode(&link.bytes[start..]);
+    let replayed = decode(&link.bytes()[start..]);
     assert!(replayed.replayed > 0);
     let mut all = live.samples.clone();
     all.extend(replayed.samples);
@@ -273,16 +195,12 @@ fn a_throttled_link_drops_whole_frames_counted_exactly_and_replay_fills_them() {
 fn overruns_are_reported_and_blocks_stay_contiguous() {
     let mut record: Box<Record<9, 5120>> = Box::new(Record::new());
     let mut t = Telemetry::new(
-        Synthetic { index: 0, seed: 1 },
+        Synthetic::new(1),
         layout(),
         config(Encoding::Rice),
         &mut record,
     );
-    let mut link = Link {
-        bytes: vec![],
-        budget: None,
-        left: 0,
-    };
+    let mut link = Link::unlimited();
     t.arm(0);
     let mut now = 0u64;
     for i in 0..300u64 {
@@ -294,7 +212,7 @@ fn overruns_are_reported_and_blocks_stay_contiguous() {
     let _ = now;
     assert_eq!(t.counters().missed, 3);
     assert_eq!(t.next_index(), 303);
-    let d = decode(&link.bytes);
+    let d = decode(link.bytes());
     assert!(d.events.contains(&EventKind::Overrun { missed: 3 }));
     assert!(!d.samples.contains_key(&100) && !d.samples.contains_key(&102));
     assert!(d.samples.contains_key(&99) && d.samples.contains_key(&103));
@@ -306,20 +224,14 @@ fn overruns_are_reported_and_blocks_stay_contiguous() {
 fn commands_over_the_uplink() {
     let mut record: Box<Record<9, 5120>> = Box::new(Record::new());
     let mut t = Telemetry::new(
-        Synthetic { index: 0, seed: 1 },
+        Synthetic::new(1),
         layout(),
         config(Encoding::Rice),
         &mut record,
     );
-    let mut link = Link {
-        bytes: vec![],
-        budget: None,
-        left: 0,
-    };
+    let mut link = Link::unlimited();
     let send = |t: &mut Telemetry<'_, Synthetic, 9, 5120>, c: Command| {
-        let mut buf = [0u8; wire::MAX_COMMAND_FRAME];
-        let n = wire::encode_command(0, c, &mut buf).unwrap();
-        buf[..n].iter().for_each(|&b| t.receive(b));
+        uplink(c).into_iter().for_each(|b| t.receive(b));
     };
     send(&mut t, Command::Arm);
     assert!(t.is_armed());
@@ -329,7 +241,7 @@ fn commands_over_the_uplink() {
     t.poll(0, &mut link);
     send(&mut t, Command::Disarm);
     assert!(!t.is_armed());
-    let d = decode(&link.bytes);
+    let d = decode(link.bytes());
     assert!(d.events.contains(&EventKind::Pong { token: 99 }));
     assert!(d.events.contains(&EventKind::RateChanged { hz: 10_000 }));
 }

@@ -4,24 +4,11 @@
 mod common;
 use common::capture;
 use freedrop_shared::wire::{self, Body, Event, EventKind, Frame};
+use freedrop_tests::{Cli, Run};
 use std::io::Write;
-use std::process::{Command, Output, Stdio};
 
-fn freedrop(args: &[&str], stdin: Option<&[u8]>) -> Output {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_freedrop"));
-    c.args(args)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .stdin(if stdin.is_some() {
-            Stdio::piped()
-        } else {
-            Stdio::null()
-        });
-    let mut child = c.spawn().unwrap();
-    if let Some(data) = stdin {
-        child.stdin.take().unwrap().write_all(data).unwrap();
-    }
-    child.wait_with_output().unwrap()
+fn freedrop(args: &[&str], stdin: Option<&[u8]>) -> Run {
+    Cli::new(env!("CARGO_BIN_EXE_freedrop")).run_with_input(args, stdin)
 }
 
 #[test]
@@ -39,7 +26,7 @@ fn decodes_into_engineering_units() {
         ],
         None,
     );
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    o.succeeds();
     let t = std::fs::read_to_string(out.join("telemetry.csv")).unwrap();
     let lines: Vec<&str> = t.lines().collect();
     assert_eq!(lines[0], "TIME,SAMPLE,QBBI,GAZMBNI,QBBI_SAT,GAZMBNI_SAT");
@@ -81,7 +68,7 @@ fn gaps_are_reported_with_their_times() {
         &["decode", "-", "--out", out.to_str().unwrap()],
         Some(&kept),
     );
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    o.succeeds();
     let link: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("link.json")).unwrap()).unwrap();
     let g = &link["segments"][0]["sample_gaps"][0];
@@ -115,7 +102,7 @@ fn from_tcp() {
         None,
     );
     server.join().unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    o.succeeds();
     assert_eq!(
         std::fs::read_to_string(out.join("telemetry.csv"))
             .unwrap()
@@ -125,13 +112,8 @@ fn from_tcp() {
     );
 }
 
-fn fails(args: &[&str], stdin: Option<&[u8]>, code: i32, needle: &str) -> std::path::PathBuf {
-    let o = freedrop(args, stdin);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(code), "{args:?}: {err}");
-    assert!(err.contains(needle), "expected `{needle}` in {err}");
-    assert_eq!(err.lines().count(), 1, "one message: {err}");
-    std::path::PathBuf::new()
+fn fails(args: &[&str], stdin: Option<&[u8]>, code: i32, needle: &str) {
+    freedrop(args, stdin).fails(code).says(needle).one_message();
 }
 
 #[test]

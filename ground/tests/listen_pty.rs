@@ -1,32 +1,19 @@
 //! `freedrop listen` on a real serial device: a pseudo-terminal pair carries a capture into
 //! the listener; the capture file must equal the bytes sent, and its decode the decode of the
 //! original.
+//!
+//! `the_port_vanishes_and_returns` needs `socat` (scripts/setup installs it); without it the
+//! test fails, it does not pass unrun.
 mod common;
+use freedrop_tests::Cli;
 use nix::pty::openpty;
-use nix::sys::signal::{Signal, kill};
-use nix::unistd::Pid;
 use std::io::Write;
 use std::os::fd::AsFd;
 use std::process::{Command, Stdio};
 use std::time::Duration;
 
-/// A child process killed if the test fails before it is reaped.
-struct Reaper(Option<std::process::Child>);
-impl Reaper {
-    fn id(&self) -> u32 {
-        self.0.as_ref().map_or(0, |c| c.id())
-    }
-    fn wait_with_output(mut self) -> std::io::Result<std::process::Output> {
-        self.0.take().expect("child").wait_with_output()
-    }
-}
-impl Drop for Reaper {
-    fn drop(&mut self) {
-        if let Some(c) = self.0.as_mut() {
-            let _ = c.kill();
-            let _ = c.wait();
-        }
-    }
+fn freedrop() -> Cli {
+    Cli::new(env!("CARGO_BIN_EXE_freedrop"))
 }
 
 #[test]
@@ -36,23 +23,19 @@ fn a_pty_carries_a_capture_into_listen() {
     let dir = tempfile::tempdir().unwrap();
     let cap = dir.path().join("cap.bin");
     let out = dir.path().join("live");
-    let child = Command::new(env!("CARGO_BIN_EXE_freedrop"))
-        .args([
-            "listen",
-            "--port",
-            slave.to_str().unwrap(),
-            "--baud",
-            "115200",
-            "--capture",
-            cap.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--status",
-            "0.2",
-        ])
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let mut child = freedrop().spawn([
+        "listen",
+        "--port",
+        slave.to_str().unwrap(),
+        "--baud",
+        "115200",
+        "--capture",
+        cap.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--status",
+        "0.2",
+    ]);
     std::thread::sleep(Duration::from_millis(800));
     let bytes = common::capture();
     let mut master = std::fs::File::from(pty.master);
@@ -61,11 +44,8 @@ fn a_pty_carries_a_capture_into_listen() {
         std::thread::sleep(Duration::from_millis(2));
     }
     std::thread::sleep(Duration::from_millis(800));
-    kill(Pid::from_raw(child.id() as i32), Signal::SIGINT).unwrap();
-    let o = child.wait_with_output().unwrap();
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(o.status.success(), "{err}");
-    assert!(err.contains("captured"), "{err}");
+    child.interrupt();
+    child.wait().succeeds().says("captured");
     assert_eq!(
         std::fs::read(&cap).unwrap(),
         bytes,
@@ -75,16 +55,14 @@ fn a_pty_carries_a_capture_into_listen() {
     let orig = dir.path().join("orig.bin");
     std::fs::write(&orig, &bytes).unwrap();
     let ref_out = dir.path().join("ref");
-    let d = Command::new(env!("CARGO_BIN_EXE_freedrop"))
-        .args([
+    freedrop()
+        .run([
             "decode",
             orig.to_str().unwrap(),
             "--out",
             ref_out.to_str().unwrap(),
         ])
-        .output()
-        .unwrap();
-    assert!(d.status.success());
+        .ok();
     for f in ["telemetry.csv", "events.csv"] {
         assert_eq!(
             std::fs::read_to_string(out.join(f)).unwrap(),
@@ -103,22 +81,16 @@ fn a_pty_carries_a_capture_into_listen() {
 #[test]
 fn an_unreadable_port_is_one_message_and_exit_2() {
     let dir = tempfile::tempdir().unwrap();
-    let o = Command::new(env!("CARGO_BIN_EXE_freedrop"))
-        .args([
+    freedrop()
+        .run([
             "listen",
             "--port",
             "/dev/no-such-port",
             "--capture",
             dir.path().join("c.bin").to_str().unwrap(),
         ])
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(2), "{err}");
-    assert!(
-        err.contains("cannot open serial port /dev/no-such-port"),
-        "{err}"
-    );
+        .fails(2)
+        .says("cannot open serial port /dev/no-such-port");
     assert!(
         !dir.path().join("c.bin").exists(),
         "no capture file for a port that never opened"
@@ -135,7 +107,7 @@ fn socat(dev: &std::path::Path, host: &std::path::Path) -> std::process::Child {
         ])
         .stderr(Stdio::null())
         .spawn()
-        .expect("socat (installed by .ci/run)");
+        .expect("socat (scripts/setup installs it)");
     for _ in 0..100 {
         if dev.exists() && host.exists() {
             break;
@@ -151,19 +123,15 @@ fn the_port_vanishes_and_returns() {
     let (dev, host) = (dir.path().join("ttyDROP"), dir.path().join("ttyHOST"));
     let mut s = socat(&dev, &host);
     let cap = dir.path().join("cap.bin");
-    let child = Command::new(env!("CARGO_BIN_EXE_freedrop"))
-        .args([
-            "listen",
-            "--port",
-            dev.to_str().unwrap(),
-            "--capture",
-            cap.to_str().unwrap(),
-            "--status",
-            "0",
-        ])
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let mut child = freedrop().spawn([
+        "listen",
+        "--port",
+        dev.to_str().unwrap(),
+        "--capture",
+        cap.to_str().unwrap(),
+        "--status",
+        "0",
+    ]);
     std::thread::sleep(Duration::from_millis(600));
     let bytes = common::capture();
     let (a, b) = bytes.split_at(bytes.len() / 2);
@@ -182,17 +150,13 @@ fn the_port_vanishes_and_returns() {
     let mut w2 = std::fs::OpenOptions::new().write(true).open(&host).unwrap();
     w2.write_all(b).unwrap();
     std::thread::sleep(Duration::from_millis(600));
-    kill(Pid::from_raw(child.id() as i32), Signal::SIGINT).unwrap();
-    let o = child.wait_with_output().unwrap();
+    child.interrupt();
+    let o = child.wait();
     s.kill().unwrap();
     s.wait().unwrap();
     drop(w2);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(o.status.success(), "{err}");
-    assert!(
-        err.contains("re-opening") && err.contains("is back"),
-        "{err}"
-    );
+    o.succeeds().says("re-opening").says("is back");
+    let err = o.stderr();
     assert_eq!(
         std::fs::read(&cap).unwrap(),
         bytes,
@@ -220,67 +184,32 @@ fn the_port_vanishes_and_returns() {
 fn auto_replay_after_the_drop_fills_every_gap() {
     use freedrop_firmware::layout::standard_9;
     use freedrop_firmware::record::Record;
-    use freedrop_firmware::telemetry::{Config, Fault, SampleSource, Telemetry};
+    use freedrop_firmware::telemetry::Telemetry;
     use freedrop_shared::wire::Encoding;
+    use freedrop_tests::Noise;
+    use freedrop_tests::firmware::config;
+    use freedrop_tests::link::{Forward, Link};
     use nix::fcntl::{FcntlArg, OFlag, fcntl};
     use std::io::Read;
-
-    struct Noise(u64);
-    impl SampleSource<9> for Noise {
-        fn read(&mut self, out: &mut [i16; 9]) -> Result<(), Fault> {
-            for o in out.iter_mut() {
-                self.0 ^= self.0 << 13;
-                self.0 ^= self.0 >> 7;
-                self.0 ^= self.0 << 17;
-                *o = (self.0 % 2001) as i16 - 1000;
-            }
-            Ok(())
-        }
-    }
-    struct Pty<'a>(&'a std::fs::File, usize);
-    impl embedded_hal_nb::serial::ErrorType for Pty<'_> {
-        type Error = core::convert::Infallible;
-    }
-    impl embedded_hal_nb::serial::Write<u8> for Pty<'_> {
-        fn write(&mut self, b: u8) -> nb::Result<(), Self::Error> {
-            if self.1 == 0 {
-                return Err(nb::Error::WouldBlock);
-            }
-            self.1 -= 1;
-            match (&*self.0).write(&[b]) {
-                Ok(1) => Ok(()),
-                _ => Err(nb::Error::WouldBlock),
-            }
-        }
-        fn flush(&mut self) -> nb::Result<(), Self::Error> {
-            Ok(())
-        }
-    }
 
     let pty = openpty(None, None).unwrap();
     let slave = nix::unistd::ttyname(pty.slave.as_fd()).unwrap();
     let dir = tempfile::tempdir().unwrap();
     let cap = dir.path().join("cap.bin");
     let out = dir.path().join("out");
-    let child = Reaper(Some(
-        Command::new(env!("CARGO_BIN_EXE_freedrop"))
-            .args([
-                "listen",
-                "--port",
-                slave.to_str().unwrap(),
-                "--capture",
-                cap.to_str().unwrap(),
-                "--out",
-                out.to_str().unwrap(),
-                "--auto-replay",
-                "--arm",
-                "--status",
-                "0",
-            ])
-            .stderr(Stdio::piped())
-            .spawn()
-            .unwrap(),
-    ));
+    let mut child = freedrop().spawn([
+        "listen",
+        "--port",
+        slave.to_str().unwrap(),
+        "--capture",
+        cap.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--auto-replay",
+        "--arm",
+        "--status",
+        "0",
+    ]);
     std::thread::sleep(Duration::from_millis(800));
     let master = std::fs::File::from(pty.master);
     let flags = fcntl(&master, FcntlArg::F_GETFL).unwrap();
@@ -290,14 +219,9 @@ fn auto_replay_after_the_drop_fills_every_gap() {
     )
     .unwrap();
     let mut record: Box<Record<9, 5120>> = Box::default();
-    let cfg = Config {
-        model_id: "PTY",
-        sample_rate_hz: 2000,
-        block_len: 20,
-        encoding: Encoding::Raw,
-        description_every_us: 1_000_000,
-        housekeeping_every_us: 1_000_000,
-    };
+    let cfg = config("PTY", 2000, 20, Encoding::Raw);
+    // the firmware's serial port: the pty's master, so many bytes a poll
+    let mut link = Link::to(Forward(&master));
     let mut t = Telemetry::new(Noise(7), standard_9([1.0, 0.0, 0.0]), cfg, &mut record);
     let mut rx = [0u8; 256];
     let mut feed = |t: &mut Telemetry<'_, Noise, 9, 5120>| {
@@ -324,7 +248,8 @@ fn auto_replay_after_the_drop_fills_every_gap() {
             t.release(now);
         }
         t.tick(now);
-        t.poll(now, &mut Pty(&master, 8));
+        link.allow(8);
+        t.poll(now, &mut link);
         std::thread::sleep(Duration::from_micros(500));
     }
     t.disarm();
@@ -332,15 +257,13 @@ fn auto_replay_after_the_drop_fills_every_gap() {
     // after the drop: a fast link, and the listener's replay requests
     for k in 0..3000u64 {
         feed(&mut t);
-        t.poll(1_000_000 + k * 1000, &mut Pty(&master, 4096));
+        link.allow(4096);
+        t.poll(1_000_000 + k * 1000, &mut link);
         std::thread::sleep(Duration::from_millis(1));
     }
     std::thread::sleep(Duration::from_millis(300));
-    kill(Pid::from_raw(child.id() as i32), Signal::SIGINT).unwrap();
-    let o = child.wait_with_output().unwrap();
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(o.status.success(), "{err}");
-    assert!(err.contains("replay round 1"), "{err}");
+    child.interrupt();
+    child.wait().succeeds().says("replay round 1");
     let link: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("link.json")).unwrap()).unwrap();
     let seg = &link["segments"][0];

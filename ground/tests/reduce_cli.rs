@@ -1,19 +1,27 @@
 //! `freedrop reduce --film`: bad input gives one message naming the file and line, exit 2;
 //! good input writes reduced.csv and reduced_full_scale.csv with the report's columns.
-use std::process::{Command, Output};
+use freedrop_tests::{Cli, Run};
+use std::path::Path;
 
-fn reduce(film: &str, run: &str) -> (Output, tempfile::TempDir) {
+/// `freedrop reduce FLAG FILE --run RUN --out DIR/out`.
+fn reduce_file(flag: &str, file: &Path, run: &str, dir: &Path) -> Run {
+    let out = dir.join("out");
+    Cli::new(env!("CARGO_BIN_EXE_freedrop")).run([
+        "reduce",
+        flag,
+        file.to_str().unwrap(),
+        "--run",
+        run,
+        "--out",
+        out.to_str().unwrap(),
+    ])
+}
+
+fn reduce(film: &str, run: &str) -> (Run, tempfile::TempDir) {
     let dir = tempfile::tempdir().unwrap();
     let f = dir.path().join("film.csv");
     std::fs::write(&f, film).unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_freedrop"))
-        .args(["reduce", "--film"])
-        .arg(&f)
-        .args(["--run", run, "--out"])
-        .arg(dir.path().join("out"))
-        .output()
-        .unwrap();
-    (out, dir)
+    (reduce_file("--film", &f, run, dir.path()), dir)
 }
 
 /// A store falling freely from rest, nose level (no pivot in this check: the coefficients
@@ -30,10 +38,6 @@ fn good(n: usize) -> String {
         );
     }
     s
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
 #[test]
@@ -57,20 +61,16 @@ fn bad_film_data_is_refused_with_its_line() {
     ];
     for (film, want) in cases {
         let (o, _d) = reduce(&film, "204");
-        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-        let e = stderr(&o);
-        assert!(e.contains("film.csv"), "{e}");
-        assert!(e.contains(want), "wanted `{want}` in: {e}");
-        assert_eq!(e.lines().count(), 1, "one message: {e}");
+        o.fails(2).says("film.csv").says(want).one_message();
     }
     let (o, _d) = reduce(&good(20), "999");
-    assert_eq!(o.status.code(), Some(2));
+    o.fails(2);
 }
 
 #[test]
 fn a_film_is_reduced_into_both_scales() {
     let (o, d) = reduce(&good(40), "204");
-    assert!(o.status.success(), "{}", stderr(&o));
+    o.succeeds();
     let model = std::fs::read_to_string(d.path().join("out/reduced.csv")).unwrap();
     let full = std::fs::read_to_string(d.path().join("out/reduced_full_scale.csv")).unwrap();
     let head = model.lines().next().unwrap();
@@ -98,30 +98,19 @@ fn telemetry_without_gyros_or_with_a_gap_is_refused() {
     let run = |text: &str| {
         let f = dir.path().join("telemetry.csv");
         std::fs::write(&f, text).unwrap();
-        Command::new(env!("CARGO_BIN_EXE_freedrop"))
-            .args(["reduce", "--telemetry"])
-            .arg(&f)
-            .args(["--run", "204", "--out"])
-            .arg(dir.path().join("out"))
-            .output()
-            .unwrap()
+        reduce_file("--telemetry", &f, "204", dir.path())
     };
     let mut ok = String::from("TIME,SAMPLE,GAXMBBI,GAYMBBI,GAZMBBI,PBBI,QBBI,RBBI\n");
     for k in 0..30 {
         ok += &format!("{},{k},0,0,-1,0,0,0\n", k as f64 * 0.0005);
     }
-    let o = run(&ok.replace("QBBI", "Q"));
-    assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("no column QBBI"), "{}", stderr(&o));
-    let o = run(&format!("{ok}0.001,99,0,0,-1,0,0,0\n"));
-    assert_eq!(o.status.code(), Some(2));
-    assert!(
-        stderr(&o).contains("line 32: TIME 0.001 does not increase"),
-        "{}",
-        stderr(&o)
-    );
-    let o = run(&ok);
-    assert!(o.status.success(), "{}", stderr(&o));
+    run(&ok.replace("QBBI", "Q"))
+        .fails(2)
+        .says("no column QBBI");
+    run(&format!("{ok}0.001,99,0,0,-1,0,0,0\n"))
+        .fails(2)
+        .says("line 32: TIME 0.001 does not increase");
+    run(&ok).succeeds();
     // a stream whose self-description (link.json, beside it) puts the cg triad elsewhere
     std::fs::write(
         dir.path().join("link.json"),
@@ -129,11 +118,8 @@ fn telemetry_without_gyros_or_with_a_gap_is_refused() {
             {"name": "GAXMBBI", "location": [0.5, 0.0, 0.0]}]}]}"#,
     )
     .unwrap();
-    let o = run(&ok);
-    assert_eq!(o.status.code(), Some(2));
-    let e = stderr(&o);
-    assert!(
-        e.contains("link.json") && e.contains("does not match the telemetry's channels"),
-        "{e}"
-    );
+    run(&ok)
+        .fails(2)
+        .says("link.json")
+        .says("does not match the telemetry's channels");
 }

@@ -1,6 +1,6 @@
 //! `freedrop report`: the figures exist, are non-empty, and hold the series they name (read
 //! from the SVG text); report.md's accuracy table equals what the tables give.
-use std::process::Command;
+use freedrop_tests::Cli;
 
 fn table(path: &std::path::Path, cols: &[&str], f: impl Fn(f64, &str) -> f64) {
     let mut s = cols.join(",") + "\n";
@@ -37,14 +37,11 @@ fn figures_hold_their_series_and_the_summary_its_numbers() {
         t * (c.len() as f64) + if c == "CN" { 0.1 } else { 0.0 }
     });
     table(&other.join("reduced.csv"), &cols, |t, _| -t);
-    let o = Command::new(env!("CARGO_BIN_EXE_freedrop"))
-        .arg("report")
-        .arg(&run)
-        .arg("--compare")
-        .arg(&other)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let freedrop = Cli::new(env!("CARGO_BIN_EXE_freedrop"));
+    let (run_dir, other_dir) = (run.to_str().unwrap(), other.to_str().unwrap());
+    freedrop
+        .run(["report", run_dir, "--compare", other_dir])
+        .succeeds();
     for stem in [
         "positions",
         "pitch",
@@ -80,15 +77,9 @@ fn figures_hold_their_series_and_the_summary_its_numbers() {
     // at full scale: each directory's reduced_full_scale.csv, the compared runs' truth
     std::fs::copy(run.join("reduced.csv"), run.join("reduced_full_scale.csv")).unwrap();
     std::fs::copy(run.join("truth.csv"), other.join("truth.csv")).unwrap();
-    let o = Command::new(env!("CARGO_BIN_EXE_freedrop"))
-        .arg("report")
-        .arg(&run)
-        .arg("--full-scale")
-        .arg("--compare")
-        .arg(&other)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    freedrop
+        .run(["report", run_dir, "--full-scale", "--compare", other_dir])
+        .succeeds();
     let svg = std::fs::read_to_string(run.join("pitch-full-scale.svg")).unwrap();
     assert!(svg.contains("run204 reduced, full scale") && svg.contains("film204 truth"));
     assert!(
@@ -97,10 +88,7 @@ fn figures_hold_their_series_and_the_summary_its_numbers() {
     );
     assert!(run.join("report_full_scale.md").is_file());
     // a directory with nothing to plot is refused
-    let o = Command::new(env!("CARGO_BIN_EXE_freedrop"))
-        .arg("report")
-        .arg(d.path())
-        .output()
-        .unwrap();
-    assert_eq!(o.status.code(), Some(2));
+    freedrop
+        .run(["report", d.path().to_str().unwrap()])
+        .fails(2);
 }

@@ -1,24 +1,13 @@
 //! `freedrop scale` as a user runs it: the acceptance checks of issue #2 against the report's
 //! printed Table 1 and Figure 7, and the error behaviour (one message, exit code 2).
+use freedrop_tests::{Cli, Run};
 use std::path::Path;
-use std::process::{Command, Output};
 
-fn freedrop(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_freedrop"))
-        .args(args)
-        .current_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join(".."))
-        .output()
-        .expect("run freedrop")
-}
-
-fn stdout(o: &Output) -> String {
-    assert!(
-        o.status.success(),
-        "exit {:?}: {}",
-        o.status.code(),
-        String::from_utf8_lossy(&o.stderr)
-    );
-    String::from_utf8(o.stdout.clone()).unwrap()
+/// `freedrop ARGS` in the repository's root.
+fn freedrop(args: &[&str]) -> Run {
+    Cli::new(env!("CARGO_BIN_EXE_freedrop"))
+        .in_workspace()
+        .run(args)
 }
 
 /// The single data row of `--format csv`, by header name.
@@ -59,7 +48,7 @@ fn assert_printed(row: &[(String, String)], printed: &[(&str, &str)]) {
 
 #[test]
 fn run_101_heavy_q03_is_table1_row_202() {
-    let out = stdout(&freedrop(&[
+    let out = freedrop(&[
         "scale",
         "--run",
         "101",
@@ -71,7 +60,8 @@ fn run_101_heavy_q03_is_table1_row_202() {
         "0.3",
         "--format",
         "csv",
-    ]));
+    ])
+    .ok();
     let row = csv_row(&out);
     assert_eq!(row[0], ("RUN".into(), "202".into()));
     assert_printed(
@@ -109,7 +99,7 @@ fn run_101_heavy_q03_is_table1_row_202() {
 
 #[test]
 fn run_101_heavy_q1_is_table1_row_201() {
-    let out = stdout(&freedrop(&[
+    let out = freedrop(&[
         "scale",
         "--run",
         "101",
@@ -121,7 +111,8 @@ fn run_101_heavy_q1_is_table1_row_201() {
         "1.0",
         "--format",
         "csv",
-    ]));
+    ])
+    .ok();
     let row = csv_row(&out);
     assert_eq!(row[0].1, "201");
     assert_printed(
@@ -150,7 +141,7 @@ fn run_101_heavy_q1_is_table1_row_201() {
 
 #[test]
 fn run_104_heavy_q03_is_table1_row_206() {
-    let out = stdout(&freedrop(&[
+    let out = freedrop(&[
         "scale",
         "--run",
         "104",
@@ -162,7 +153,8 @@ fn run_104_heavy_q03_is_table1_row_206() {
         "0.3",
         "--format",
         "csv",
-    ]));
+    ])
+    .ok();
     let row = csv_row(&out);
     assert_printed(
         &row,
@@ -190,7 +182,7 @@ fn run_104_heavy_q03_is_table1_row_206() {
 
 #[test]
 fn figure7_in_inches() {
-    let out = stdout(&freedrop(&[
+    let out = freedrop(&[
         "scale",
         "--case",
         "examples/cases/fig7-empty-tank.toml",
@@ -204,7 +196,8 @@ fn figure7_in_inches() {
         "in",
         "--format",
         "csv",
-    ]));
+    ])
+    .ok();
     let row = csv_row(&out);
     // Figure 7: 0.765 lb, Xcg 9.403 in, Zcg +0.062 in, Iyy 12.6 lb-in².
     assert_printed(
@@ -217,7 +210,7 @@ fn figure7_in_inches() {
         ],
     );
     // And the aligned table prints the same numbers with their units.
-    let table = stdout(&freedrop(&[
+    let table = freedrop(&[
         "scale",
         "--case",
         "examples/cases/fig7-empty-tank.toml",
@@ -229,29 +222,16 @@ fn figure7_in_inches() {
         "0.500636",
         "--units",
         "in",
-    ]));
+    ])
+    .ok();
     let iyy = table.lines().find(|l| l.starts_with("IYY ")).unwrap();
     assert!(iyy.contains("12.5996") && iyy.contains("lb-in2"), "{iyy}");
 }
 
 #[test]
 fn inverse_returns_the_full_scale_case() {
-    let full = csv_row(&stdout(&freedrop(&[
-        "scale",
-        "--run",
-        "302",
-        "--inverse",
-        "--format",
-        "csv",
-    ])));
-    let src = csv_row(&stdout(&freedrop(&[
-        "scale",
-        "--run",
-        "202",
-        "--inverse",
-        "--format",
-        "csv",
-    ])));
+    let full = csv_row(&freedrop(&["scale", "--run", "302", "--inverse", "--format", "csv"]).ok());
+    let src = csv_row(&freedrop(&["scale", "--run", "202", "--inverse", "--format", "csv"]).ok());
     for name in ["WT", "IYY", "XCG", "S", "DT", "DTOUT", "EJ1_SLOPE", "XBBH"] {
         assert!((value(&full, name) - value(&src, name)).abs() <= 1e-12 * value(&src, name).abs());
     }
@@ -260,7 +240,7 @@ fn inverse_returns_the_full_scale_case() {
     assert!((value(&full, "DTOUT") - 0.01).abs() < 1e-15);
     // A model-scale case file written by --format toml reads back as the same case.
     let dir = tempfile::tempdir().unwrap();
-    let toml = stdout(&freedrop(&[
+    let toml = freedrop(&[
         "scale",
         "--run",
         "101",
@@ -274,17 +254,21 @@ fn inverse_returns_the_full_scale_case() {
         "0.9",
         "--format",
         "toml",
-    ]));
+    ])
+    .ok();
     let path = dir.path().join("model.toml");
     std::fs::write(&path, &toml).unwrap();
-    let back = csv_row(&stdout(&freedrop(&[
-        "scale",
-        "--case",
-        path.to_str().unwrap(),
-        "--inverse",
-        "--format",
-        "csv",
-    ])));
+    let back = csv_row(
+        &freedrop(&[
+            "scale",
+            "--case",
+            path.to_str().unwrap(),
+            "--inverse",
+            "--format",
+            "csv",
+        ])
+        .ok(),
+    );
     assert!((value(&back, "WT") - 1611.0).abs() < 1e-9);
     assert!((value(&back, "IYY") - 680.0).abs() < 1e-9);
     assert!((value(&back, "EJ2_SLOPE") - 4200.0).abs() < 1e-9);
@@ -293,7 +277,7 @@ fn inverse_returns_the_full_scale_case() {
 
 #[test]
 fn check_table1_lists_the_typos() {
-    let out = stdout(&freedrop(&["scale", "--check-table1"]));
+    let out = freedrop(&["scale", "--check-table1"]).ok();
     assert!(out.contains("115 of 126 printed values agree"), "{out}");
     let disagreeing: Vec<&str> = out.lines().filter(|l| l.contains("DISAGREES")).collect();
     assert_eq!(disagreeing.len(), 11, "{out}");
@@ -301,25 +285,12 @@ fn check_table1_lists_the_typos() {
         out.lines()
             .any(|l| l.starts_with("206") && l.contains("LAMBDA") && l.contains("0.0677"))
     );
-    let csv = stdout(&freedrop(&[
-        "scale",
-        "--check-table1",
-        "--all",
-        "--format",
-        "csv",
-    ]));
+    let csv = freedrop(&["scale", "--check-table1", "--all", "--format", "csv"]).ok();
     assert_eq!(csv.lines().count(), 1 + 126);
 }
 
 fn fails_with_2(args: &[&str], needle: &str) {
-    let o = freedrop(args);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
-    assert!(
-        err.contains(needle),
-        "{args:?}: expected `{needle}` in: {err}"
-    );
-    assert!(o.stdout.is_empty(), "no partial output");
+    freedrop(args).fails(2).says(needle).no_stdout();
 }
 
 #[test]
@@ -427,11 +398,11 @@ fn malformed_case_file_exits_2_naming_file_and_line() {
 
 #[test]
 fn help_lists_every_subcommand() {
-    let out = stdout(&freedrop(&["--help"]));
+    let out = freedrop(&["--help"]).ok();
     for sub in ["scale", "decode", "listen"] {
         assert!(out.contains(sub), "{sub} missing from --help");
     }
-    let out = stdout(&freedrop(&["scale", "--help"]));
+    let out = freedrop(&["scale", "--help"]).ok();
     for flag in [
         "--run",
         "--case",

@@ -1,29 +1,18 @@
 //! `freedrop-hil sim` as a user runs it: the CSV and its columns, the options, the summary, and
 //! one clear message with exit code 2 for a bad case file.
+use freedrop_tests::{Cli, Run};
 use std::path::Path;
-use std::process::{Command, Output};
 
-fn hil(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_freedrop-hil"))
-        .args(args)
-        .current_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join(".."))
-        .output()
-        .expect("run freedrop-hil")
-}
-
-fn ok(o: &Output) -> String {
-    assert!(
-        o.status.success(),
-        "exit {:?}: {}",
-        o.status.code(),
-        String::from_utf8_lossy(&o.stderr)
-    );
-    String::from_utf8(o.stdout.clone()).unwrap()
+/// `freedrop-hil ARGS` in the repository's root.
+fn hil(args: &[&str]) -> Run {
+    Cli::new(env!("CARGO_BIN_EXE_freedrop-hil"))
+        .in_workspace()
+        .run(args)
 }
 
 #[test]
 fn csv_has_the_reports_columns_at_the_output_step() {
-    let out = ok(&hil(&["sim", "--run", "202"]));
+    let out = hil(&["sim", "--run", "202"]).ok();
     let mut r = csv::Reader::from_reader(out.as_bytes());
     let h: Vec<String> = r.headers().unwrap().iter().map(String::from).collect();
     for name in [
@@ -54,7 +43,7 @@ fn csv_has_the_reports_columns_at_the_output_step() {
 fn every_duration_and_out() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("t.csv");
-    ok(&hil(&[
+    hil(&[
         "sim",
         "--run",
         "101",
@@ -64,7 +53,8 @@ fn every_duration_and_out() {
         "0.1",
         "--out",
         path.to_str().unwrap(),
-    ]));
+    ])
+    .ok();
     let text = std::fs::read_to_string(&path).unwrap();
     // 0.1 s at 0.00125 s, a row every other step: 41 rows and the header.
     assert_eq!(text.lines().count(), 42);
@@ -73,7 +63,7 @@ fn every_duration_and_out() {
 
 #[test]
 fn summary_in_the_form_of_concluding_remarks_1() {
-    let out = ok(&hil(&["sim", "--run", "204", "--summary"]));
+    let out = hil(&["sim", "--run", "204", "--summary"]).ok();
     assert!(out.starts_with("Run 204"), "{out}");
     assert!(out.contains("instrumentation should measure linear accelerations up to"));
     assert!(out.contains("pivot release at"));
@@ -82,13 +72,10 @@ fn summary_in_the_form_of_concluding_remarks_1() {
 
 fn fails_2(args: &[&str], needles: &[&str]) {
     let o = hil(args);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+    o.fails(2).no_stdout().one_message();
     for n in needles {
-        assert!(err.contains(n), "{args:?}: expected `{n}` in {err}");
+        o.says(n);
     }
-    assert!(o.stdout.is_empty());
-    assert_eq!(err.lines().count(), 1, "one message: {err}");
 }
 
 #[test]
@@ -144,7 +131,7 @@ fn bad_case_files_exit_2_naming_file_and_line() {
 
 #[test]
 fn help_lists_every_subcommand() {
-    let out = ok(&hil(&["--help"]));
+    let out = hil(&["--help"]).ok();
     for sub in ["sim", "compare", "run"] {
         assert!(out.contains(sub), "{sub} missing from --help");
     }

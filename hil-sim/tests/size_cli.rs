@@ -1,5 +1,5 @@
 //! `freedrop-hil size` writes its table and its plot with the series it names.
-use std::process::Command;
+use freedrop_tests::Cli;
 
 #[test]
 fn the_cli_writes_the_table_and_the_plot() {
@@ -11,8 +11,8 @@ fn the_cli_writes_the_table_and_the_plot() {
         "[[MODEL]]\nPART = \"ADXRS649\"\nNOISE_DENSITY = 0.75\n",
     )
     .unwrap();
-    let o = Command::new(env!("CARGO_BIN_EXE_freedrop-hil"))
-        .args([
+    Cli::new(env!("CARGO_BIN_EXE_freedrop-hil"))
+        .run([
             "size",
             "--run",
             "204",
@@ -21,13 +21,11 @@ fn the_cli_writes_the_table_and_the_plot() {
             "--trials",
             "2",
             "--sensors",
+            grade.to_str().unwrap(),
+            "--out",
+            d.path().to_str().unwrap(),
         ])
-        .arg(&grade)
-        .arg("--out")
-        .arg(d.path())
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        .succeeds();
     let csv = std::fs::read_to_string(d.path().join("sizing.csv")).unwrap();
     assert_eq!(csv.lines().count(), 3);
     assert!(csv.lines().nth(1).unwrap().starts_with("1000,noisy,"));

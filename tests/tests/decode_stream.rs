@@ -1,50 +1,28 @@
 //! Stream-level behaviour of the ground decoder: replays merged by sample index, sequence
 //! wrap-around, a firmware restart mid-capture, a capture that begins mid-frame, a second
-//! sample rate in one capture — on captures made by the firmware core.
+//! sample rate in one capture — on captures made by the firmware core (its source and link the
+//! doubles of this crate's library).
 use freedrop_firmware::layout::standard_9;
 use freedrop_firmware::record::Record;
-use freedrop_firmware::telemetry::{Config, Fault, SampleSource, Telemetry};
+use freedrop_firmware::telemetry::{Config, Telemetry};
 use freedrop_ground::decode::{decode_bytes, write_outputs};
-use freedrop_hil::budget::CountingLink;
 use freedrop_shared::wire::{self, Body, Command, Encoding};
-
-/// Ramps with a little noise (so Rice has something to do).
-struct Ramp(u32);
-impl SampleSource<9> for Ramp {
-    fn read(&mut self, out: &mut [i16; 9]) -> Result<(), Fault> {
-        for (c, o) in out.iter_mut().enumerate() {
-            let mut x = u64::from(self.0) * 2654435761 + c as u64;
-            x ^= x >> 13;
-            x = x.wrapping_mul(0x9E3779B97F4A7C15);
-            *o = ((self.0 as i32 * (c as i32 + 1)) % 20000 + (x >> 60) as i32 * 40) as i16;
-        }
-        self.0 += 1;
-        Ok(())
-    }
-}
+use freedrop_tests::firmware::{config, uplink};
+use freedrop_tests::{Link, Ramp};
 
 fn cfg(rate: u32) -> Config {
-    Config {
-        model_id: "T",
-        sample_rate_hz: rate,
-        block_len: 25,
-        encoding: Encoding::Rice,
-        description_every_us: 1_000_000,
-        housekeeping_every_us: 1_000_000,
-    }
+    config("T", rate, 25, Encoding::Rice)
 }
 
 fn command(t: &mut Telemetry<'_, Ramp, 9, 5120>, c: Command) {
-    let mut buf = [0u8; wire::MAX_COMMAND_FRAME];
-    let n = wire::encode_command(0, c, &mut buf).unwrap();
-    buf[..n].iter().for_each(|&b| t.receive(b));
+    uplink(c).into_iter().for_each(|b| t.receive(b));
 }
 
 /// `sets` sets at `rate`; a rate change after `change` sets if given.
 fn stream(sets: u32, rate: u32, change: Option<(u32, u32)>) -> Vec<u8> {
     let mut record: Box<Record<9, 5120>> = Box::default();
     let mut t = Telemetry::new(Ramp(0), standard_9([1.0, 0.0, 0.0]), cfg(rate), &mut record);
-    let mut link = CountingLink::default();
+    let mut link = Link::unlimited();
     t.arm(0);
     let mut now = 0u64;
     for i in 0..sets {
@@ -64,7 +42,7 @@ fn stream(sets: u32, rate: u32, change: Option<(u32, u32)>) -> Vec<u8> {
     for k in 0..100 {
         t.poll(now + k, &mut link);
     }
-    link.bytes
+    link.into_bytes()
 }
 
 #[test]
@@ -168,36 +146,19 @@ fn replayed_frames_merge_with_live_ones() {
     // A throttled link drops frames; the replay re-sends them; one capture holds both.
     let mut record: Box<Record<9, 5120>> = Box::default();
     let mut t = Telemetry::new(Ramp(0), standard_9([1.0, 0.0, 0.0]), cfg(2000), &mut record);
-    struct Slow(Vec<u8>, usize);
-    impl embedded_hal_nb::serial::ErrorType for Slow {
-        type Error = core::convert::Infallible;
-    }
-    impl embedded_hal_nb::serial::Write<u8> for Slow {
-        fn write(&mut self, b: u8) -> nb::Result<(), Self::Error> {
-            if self.1 == 0 {
-                return Err(nb::Error::WouldBlock);
-            }
-            self.1 -= 1;
-            self.0.push(b);
-            Ok(())
-        }
-        fn flush(&mut self) -> nb::Result<(), Self::Error> {
-            Ok(())
-        }
-    }
-    let mut link = Slow(vec![], 0);
+    let mut link = Link::per_poll(0);
     t.arm(0);
     for i in 0..2000u64 {
         t.tick(i * 500);
-        link.1 = 1;
+        link.allow(1);
         t.poll(i * 500, &mut link);
     }
     t.disarm();
     while t.tx_pending() > 0 {
-        link.1 = 1000;
+        link.allow(1000);
         t.poll(1_000_000, &mut link);
     }
-    let (_, live) = decode_bytes(&link.0);
+    let (_, live) = decode_bytes(link.bytes());
     let gaps = live.segments[0].gaps();
     assert!(!gaps.is_empty());
     for g in &gaps {
@@ -209,11 +170,11 @@ fn replayed_frames_merge_with_live_ones() {
             },
         );
         for _ in 0..60 {
-            link.1 = 100_000;
+            link.allow(100_000);
             t.poll(2_000_000, &mut link);
         }
     }
-    let (d, a) = decode_bytes(&link.0);
+    let (d, a) = decode_bytes(link.bytes());
     assert_eq!(d.stats.frames_bad, 0);
     let seg = &a.segments[0];
     assert_eq!(seg.len(), 2000);

@@ -1,0 +1,282 @@
+//! [`Cli`]: a binary run as a user runs it, and its [`Run`]: exit status, stdout and stderr,
+//! with assertions whose messages say the command line and what it printed.
+//!
+//! The caller passes the binary's path: `env!("CARGO_BIN_EXE_freedrop")` is set only in the
+//! integration tests of the binary's own package.
+//!
+//! ```no_run
+//! let freedrop = freedrop_tests::Cli::new("target/debug/freedrop").in_workspace();
+//! let check = freedrop.run(["scale", "--check-table1"]);
+//! assert!(check.ok().contains("126 printed values"));
+//! freedrop.run(["scale", "--run", "999"]).fails(2).says("no built-in run 999").one_message();
+//! ```
+use std::ffi::{OsStr, OsString};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::{Child, ChildStdout, Command, ExitStatus, Output, Stdio};
+
+/// A binary, and the folder it runs in (the test's own by default).
+#[derive(Clone, Debug)]
+pub struct Cli {
+    bin: PathBuf,
+    dir: Option<PathBuf>,
+}
+
+impl Cli {
+    /// The binary at `bin` (or a name found on PATH).
+    pub fn new(bin: impl Into<PathBuf>) -> Cli {
+        Cli {
+            bin: bin.into(),
+            dir: None,
+        }
+    }
+
+    /// Run in `dir`.
+    pub fn in_dir(mut self, dir: impl Into<PathBuf>) -> Cli {
+        self.dir = Some(dir.into());
+        self
+    }
+
+    /// Run in the repository's root (paths such as `examples/cases/run101.toml` resolve).
+    pub fn in_workspace(self) -> Cli {
+        self.in_dir(crate::workspace_root())
+    }
+
+    /// The command line, to configure further (`spawn` and `run` cover most uses).
+    pub fn command<I, S>(&self, args: I) -> Command
+    where
+        I: IntoIterator<Item = S>,
+        S: AsRef<OsStr>,
+    {
+        let mut c = Command::new(&self.bin);
+        c.args(args);
+        if let Some(d) = &self.dir {
+            c.current_dir(d);
+        }
+        c
+    }
+
+    /// Run to the end with no input.
+    pub fn run<I, S>(&self, args: I) -> Run
+    where
+        I: IntoIterator<Item = S>,
+        S: AsRef<OsStr>,
+    {
+        self.run_with_input(args, None)
+    }
+
+    /// Run to the end with `input` on stdin (`None`: stdin is empty).
+    pub fn run_with_input<I, S>(&self, args: I, input: Option<&[u8]>) -> Run
+    where
+        I: IntoIterator<Item = S>,
+        S: AsRef<OsStr>,
+    {
+        let args = collect(args);
+        let mut c = self.command(&args);
+        c.stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .stdin(if input.is_some() {
+                Stdio::piped()
+            } else {
+                Stdio::null()
+            });
+        let line = self.line(&args);
+        let mut child = c
+            .spawn()
+            .unwrap_or_else(|e| panic!("cannot start `{line}`: {e}"));
+        if let Some(data) = input {
+            let mut stdin = child.stdin.take().expect("stdin is piped");
+            // the binary may refuse the input before reading all of it
+            let _ = stdin.write_all(data);
+        }
+        let output = child
+            .wait_with_output()
+            .unwrap_or_else(|e| panic!("`{line}`: {e}"));
+        Run::new(line, output)
+    }
+
+    /// Start it with stdout and stderr piped (read when it is waited for); it is killed if
+    /// the test ends before [`Spawned::wait`].
+    pub fn spawn<I, S>(&self, args: I) -> Spawned
+    where
+        I: IntoIterator<Item = S>,
+        S: AsRef<OsStr>,
+    {
+        let args = collect(args);
+        let line = self.line(&args);
+        let child = self
+            .command(&args)
+            .stdin(Stdio::null())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap_or_else(|e| panic!("cannot start `{line}`: {e}"));
+        Spawned {
+            line,
+            child: Some(child),
+        }
+    }
+
+    fn line(&self, args: &[OsString]) -> String {
+        let name = Path::new(&self.bin)
+            .file_name()
+            .unwrap_or(self.bin.as_os_str())
+            .to_string_lossy()
+            .into_owned();
+        std::iter::once(name)
+            .chain(args.iter().map(|a| a.to_string_lossy().into_owned()))
+            .collect::<Vec<_>>()
+            .join(" ")
+    }
+}
+
+fn collect<I, S>(args: I) -> Vec<OsString>
+where
+    I: IntoIterator<Item = S>,
+    S: AsRef<OsStr>,
+{
+    args.into_iter().map(|a| a.as_ref().to_owned()).collect()
+}
+
+/// A finished run. The assertions panic with the command line, the exit status and both
+/// streams; they return the run so that they chain.
+#[derive(Debug)]
+pub struct Run {
+    line: String,
+    /// The exit status.
+    pub status: ExitStatus,
+    stdout: String,
+    stderr: String,
+}
+
+impl Run {
+    fn new(line: String, o: Output) -> Run {
+        Run {
+            line,
+            status: o.status,
+            stdout: String::from_utf8_lossy(&o.stdout).into_owned(),
+            stderr: String::from_utf8_lossy(&o.stderr).into_owned(),
+        }
+    }
+
+    /// The exit code (`None`: ended by a signal).
+    pub fn code(&self) -> Option<i32> {
+        self.status.code()
+    }
+
+    /// What it printed on stdout.
+    pub fn stdout(&self) -> &str {
+        &self.stdout
+    }
+
+    /// What it printed on stderr.
+    pub fn stderr(&self) -> &str {
+        &self.stderr
+    }
+
+    fn fail(&self, what: &str) -> ! {
+        panic!(
+            "`{}` {what}\nexit status: {}\n--- stderr:\n{}--- stdout:\n{}",
+            self.line, self.status, self.stderr, self.stdout
+        )
+    }
+
+    /// Assert it succeeded.
+    #[track_caller]
+    pub fn succeeds(&self) -> &Run {
+        if !self.status.success() {
+            self.fail("failed");
+        }
+        self
+    }
+
+    /// Assert it succeeded; its stdout.
+    #[track_caller]
+    pub fn ok(&self) -> String {
+        self.succeeds().stdout.clone()
+    }
+
+    /// Assert it exited with `code`.
+    #[track_caller]
+    pub fn fails(&self, code: i32) -> &Run {
+        if self.status.code() != Some(code) {
+            self.fail(&format!("did not exit with {code}"));
+        }
+        self
+    }
+
+    /// Assert stderr holds `needle`.
+    #[track_caller]
+    pub fn says(&self, needle: &str) -> &Run {
+        if !self.stderr.contains(needle) {
+            self.fail(&format!("did not say `{needle}` on stderr"));
+        }
+        self
+    }
+
+    /// Assert stderr is one line (one message).
+    #[track_caller]
+    pub fn one_message(&self) -> &Run {
+        if self.stderr.lines().count() != 1 {
+            self.fail("did not print exactly one line on stderr");
+        }
+        self
+    }
+
+    /// Assert stdout is empty (no partial output).
+    #[track_caller]
+    pub fn no_stdout(&self) -> &Run {
+        if !self.stdout.is_empty() {
+            self.fail("printed on stdout");
+        }
+        self
+    }
+}
+
+/// A started binary (see [`Cli::spawn`]), killed and reaped if dropped before
+/// [`Spawned::wait`].
+pub struct Spawned {
+    line: String,
+    child: Option<Child>,
+}
+
+impl Spawned {
+    fn child(&mut self) -> &mut Child {
+        self.child.as_mut().expect("not yet waited for")
+    }
+
+    /// Its process id.
+    pub fn id(&self) -> u32 {
+        self.child.as_ref().map_or(0, Child::id)
+    }
+
+    /// Its stdout, to read while it runs (it is then not in the [`Run`]).
+    pub fn take_stdout(&mut self) -> ChildStdout {
+        self.child().stdout.take().expect("stdout is piped once")
+    }
+
+    /// Send it SIGINT (Ctrl-C), as a user stops `freedrop listen`.
+    pub fn interrupt(&mut self) {
+        let pid = nix::unistd::Pid::from_raw(self.id() as i32);
+        nix::sys::signal::kill(pid, nix::sys::signal::Signal::SIGINT)
+            .unwrap_or_else(|e| panic!("SIGINT to `{}`: {e}", self.line));
+    }
+
+    /// Wait for it to end.
+    pub fn wait(mut self) -> Run {
+        let child = self.child.take().expect("waited for once");
+        let output = child
+            .wait_with_output()
+            .unwrap_or_else(|e| panic!("`{}`: {e}", self.line));
+        Run::new(std::mem::take(&mut self.line), output)
+    }
+}
+
+impl Drop for Spawned {
+    fn drop(&mut self) {
+        if let Some(c) = self.child.as_mut() {
+            let _ = c.kill();
+            let _ = c.wait();
+        }
+    }
+}
