@@ -8,6 +8,7 @@
 //! - [`firmware`]: the firmware core's settings and uplink commands for a test.
 //! - [`cli`]: [`Cli`], a binary run as a user runs it, and its [`Run`] with assertions that say
 //!   what ran and what it printed.
+//! - [`qemu`]: the `firmware/qemu` ELF and `qemu-system-arm` for the tests that need them.
 //!
 //! A crate's integration tests use it as a dev-dependency (`freedrop-tests = { path = ... }`);
 //! the binary's path comes from the caller (`env!("CARGO_BIN_EXE_freedrop")` is only set in
@@ -17,6 +18,7 @@ use std::path::PathBuf;
 pub mod cli;
 pub mod firmware;
 pub mod link;
+pub mod qemu;
 pub mod source;
 
 pub use cli::{Cli, Run, Spawned};

@@ -4,35 +4,27 @@
 //! decodes — against the truth and the firmware's counts, as the in-process tests do. The
 //! serial target is exercised too, on QEMU's pseudo-terminals.
 //!
-//! `scripts/test` builds the ELF and sets FREEDROP_QEMU_ELF and FREEDROP_REQUIRE_QEMU=1; a bare
-//! `cargo test` skips these with a message.
+//! These tests are `#[ignore]`d: a plain `cargo test` lists them as ignored instead of passing
+//! them unrun. `scripts/test` builds the ELF and runs them (`-- --include-ignored`); by hand:
+//!
+//!     (cd firmware/qemu && cargo build --release)
+//!     cargo test -p freedrop-tests --test hil_qemu -- --include-ignored
+//!
+//! Once run, a missing ELF or `qemu-system-arm` fails them (`freedrop_tests::qemu`).
 mod common;
 
+use common::cfg;
 use freedrop_ground::case::builtin;
 use freedrop_hil::channel::LinkSpec;
 use freedrop_hil::run::{Target, run_remote, summarise};
+use freedrop_tests::Cli;
+use freedrop_tests::qemu::firmware_elf;
 use std::io::{BufRead, BufReader};
-use std::path::PathBuf;
-
-fn elf() -> Option<PathBuf> {
-    match std::env::var_os("FREEDROP_QEMU_ELF") {
-        Some(p) => Some(PathBuf::from(p)),
-        None => {
-            assert!(
-                std::env::var_os("FREEDROP_REQUIRE_QEMU").is_none(),
-                "FREEDROP_QEMU_ELF is not set"
-            );
-            eprintln!("skipped: scripts/test builds the QEMU firmware and sets FREEDROP_QEMU_ELF");
-            None
-        }
-    }
-}
-
-use common::cfg;
 
 #[test]
+#[ignore = "needs the firmware/qemu ELF and qemu-system-arm: run by scripts/test"]
 fn runs_204_and_206_under_qemu() {
-    let Some(elf) = elf() else { return };
+    let elf = firmware_elf();
     let dir = tempfile::tempdir().unwrap();
     for run in ["204", "206"] {
         let case = builtin(run).unwrap();
@@ -68,8 +60,9 @@ fn runs_204_and_206_under_qemu() {
 }
 
 #[test]
+#[ignore = "needs the firmware/qemu ELF and qemu-system-arm: run by scripts/test"]
 fn under_qemu_the_replay_restores_what_bit_errors_and_the_release_burst_destroyed() {
-    let Some(elf) = elf() else { return };
+    let elf = firmware_elf();
     let dir = tempfile::tempdir().unwrap();
     let case = builtin("204").unwrap();
     let link = LinkSpec {
@@ -110,23 +103,33 @@ fn under_qemu_the_replay_restores_what_bit_errors_and_the_release_burst_destroye
 
 /// QEMU with its UARTs on pseudo-terminals stands in for a board on two serial ports.
 #[test]
+#[ignore = "needs the firmware/qemu ELF and qemu-system-arm: run by scripts/test"]
 fn the_serial_target_drives_a_board_on_two_ports() {
-    let Some(elf) = elf() else { return };
-    let mut qemu = std::process::Command::new("qemu-system-arm")
-        .args(["-machine", "mps2-an386", "-cpu", "cortex-m4"])
-        .args(["-display", "none", "-monitor", "none"])
-        .args(["-semihosting-config", "enable=on,target=native"])
-        .args(["-icount", "shift=0,align=off,sleep=off"])
-        .args(["-serial", "pty", "-serial", "pty", "-kernel"])
-        .arg(&elf)
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::null())
-        .spawn()
-        .unwrap();
+    let elf = firmware_elf();
+    let mut qemu = Cli::new("qemu-system-arm").spawn([
+        "-machine",
+        "mps2-an386",
+        "-cpu",
+        "cortex-m4",
+        "-display",
+        "none",
+        "-monitor",
+        "none",
+        "-semihosting-config",
+        "enable=on,target=native",
+        "-icount",
+        "shift=0,align=off,sleep=off",
+        "-serial",
+        "pty",
+        "-serial",
+        "pty",
+        "-kernel",
+        elf.to_str().unwrap(),
+    ]);
     // on stdout, before the guest's semihosting output: "char device redirected to
     // /dev/pts/N (label serial0)"
     let mut ptys = vec![];
-    let mut out = BufReader::new(qemu.stdout.take().unwrap());
+    let mut out = BufReader::new(qemu.take_stdout());
     while ptys.len() < 2 {
         let mut line = String::new();
         assert!(out.read_line(&mut line).unwrap() > 0, "QEMU names its ptys");
@@ -145,9 +148,9 @@ fn the_serial_target_drives_a_board_on_two_ports() {
     };
     let dir = tempfile::tempdir().unwrap();
     let out = run_remote(&case, &c, &target, &dir.path().join("defmt.bin"), |_, _| {});
-    let status = qemu.wait().unwrap();
+    let status = qemu.wait();
     let out = out.unwrap();
-    assert!(status.success(), "the firmware exits after the session");
+    status.succeeds(); // the firmware exits after the session
     let s = summarise(&case, &c, &out);
     assert!(s.target.starts_with("serial:"));
     assert_eq!(

@@ -4,15 +4,19 @@
 //! `shared::wire` — count for count; a throttled link drops whole frames, counted exactly,
 //! and a replay after the run returns them.
 //!
-//! `scripts/test` builds the ELF and sets FREEDROP_QEMU_ELF (and FREEDROP_REQUIRE_QEMU=1, so a
-//! missing QEMU fails there); a bare `cargo test` without them skips these tests with a
-//! message.
+//! These tests are `#[ignore]`d: a plain `cargo test` lists them as ignored instead of passing
+//! them unrun. `scripts/test` builds the ELF and runs them (`-- --include-ignored`); by hand:
+//!
+//!     (cd firmware/qemu && cargo build --release)
+//!     cargo test -p freedrop-tests --test qemu -- --include-ignored
+//!
+//! Once run, a missing ELF or `qemu-system-arm` fails them (`freedrop_tests::qemu`).
 use freedrop_ground::decode::decode_bytes;
 use freedrop_hil::channel::LinkSpec;
 use freedrop_hil::remote::{Qemu, RemoteOutput, RemoteSpec, drive};
 use freedrop_shared::hil::{LayoutKind, Setup};
 use freedrop_shared::wire::Encoding;
-use std::path::PathBuf;
+use freedrop_tests::qemu::firmware_elf;
 use std::time::Duration;
 
 /// A tumbling-tank-like test signal with deterministic noise.
@@ -34,18 +38,6 @@ fn tumble(sets: usize) -> Vec<[i16; 9]> {
         .collect()
 }
 
-fn elf() -> Option<PathBuf> {
-    let required = std::env::var_os("FREEDROP_REQUIRE_QEMU").is_some();
-    match std::env::var_os("FREEDROP_QEMU_ELF") {
-        Some(p) => Some(PathBuf::from(p)),
-        None => {
-            assert!(!required, "FREEDROP_QEMU_ELF is not set");
-            eprintln!("skipped: scripts/test builds the QEMU firmware and sets FREEDROP_QEMU_ELF");
-            None
-        }
-    }
-}
-
 fn setup(rate_hz: u32, encoding: Encoding, link_bytes_per_s: u32) -> Setup {
     Setup {
         rate_hz,
@@ -59,7 +51,7 @@ fn setup(rate_hz: u32, encoding: Encoding, link_bytes_per_s: u32) -> Setup {
 }
 
 fn run(spec: &RemoteSpec) -> RemoteOutput {
-    let elf = elf().expect("checked by the caller");
+    let elf = firmware_elf();
     let dir = tempfile::tempdir().unwrap();
     let q = Qemu::start(&elf, &dir.path().join("defmt.bin")).unwrap();
     let tel_rx = q.telemetry.try_clone().unwrap();
@@ -79,10 +71,8 @@ fn run(spec: &RemoteSpec) -> RemoteOutput {
 }
 
 #[test]
+#[ignore = "needs the firmware/qemu ELF and qemu-system-arm: run by scripts/test"]
 fn one_second_at_2000_sets_per_s_count_for_count() {
-    if elf().is_none() {
-        return;
-    }
     let signal = tumble(2000);
     for encoding in [Encoding::Rice, Encoding::Raw] {
         let spec = RemoteSpec {
@@ -121,10 +111,8 @@ fn one_second_at_2000_sets_per_s_count_for_count() {
 }
 
 #[test]
+#[ignore = "needs the firmware/qemu ELF and qemu-system-arm: run by scripts/test"]
 fn a_throttled_link_drops_whole_frames_counted_exactly_and_a_replay_returns_them() {
-    if elf().is_none() {
-        return;
-    }
     let signal = tumble(2000);
     let spec = RemoteSpec {
         // a third of what 2,000 sets/s of this signal need (about 19.8 kB/s with Rice)
