@@ -6,7 +6,7 @@
 //!
 //! Conventions, as SciPy's `Akima1DInterpolator` (the committed test fixture was made with it,
 //! `scripts/akima-fixture.py`): the chord slopes are extended by two on each side with
-//! m₋₁ = 2m₀ − m₁ and m₋₂ = 2m₋₁ − m₀ (Akima's Eq. 8, which is his parabola through the end
+//! m₋₁ = 2m₀ − m₁ and m₋₂ = 2m₋₁ − m₀ (Akima 1970, his equation 8, which is his parabola through the end
 //! points); where both weights vanish (a locally straight or flat stretch, below 1e-9 of the
 //! largest weight) the slope is the mean of the two central chords; the cubic on each interval
 //! is the Hermite cubic of the end values and slopes; outside the points it extrapolates the
@@ -67,7 +67,7 @@ impl Akima {
         }
         let dx: Vec<f64> = x.windows(2).map(|w| w[1] - w[0]).collect();
         let m: Vec<f64> = (0..n - 1).map(|i| (y[i + 1] - y[i]) / dx[i]).collect();
-        // chord slopes extended by two at each end (Akima's Eq. 8); with a single interval the
+        // chord slopes extended by two at each end (Akima 1970, his equation 8); with a single interval the
         // extension repeats its slope
         let (m0, m1) = (m[0], if n > 2 { m[1] } else { m[0] });
         let (ml, ml1) = (m[n - 2], if n > 2 { m[n - 3] } else { m[n - 2] });
@@ -81,7 +81,7 @@ impl Akima {
         ext.extend_from_slice(&m);
         ext.push(mp);
         ext.push(mpp);
-        // the weights |m(i+1) − m(i)| and |m(i−1) − m(i−2)| (Akima's Eq. 1)
+        // the weights |m(i+1) − m(i)| and |m(i−1) − m(i−2)| (Akima 1970, his equation 1)
         let dm: Vec<f64> = ext.windows(2).map(|w| (w[1] - w[0]).abs()).collect();
         let f12: Vec<f64> = (0..n).map(|i| dm[i + 2] + dm[i]).collect();
         let big = f12.iter().copied().fold(f64::NEG_INFINITY, f64::max);
@@ -95,7 +95,7 @@ impl Akima {
                 }
             })
             .collect();
-        // Hermite cubic per interval (Akima's Eqs. 2–4)
+        // Hermite cubic per interval (Akima 1970, his equations 2–4)
         let c = (0..n - 1)
             .map(|i| {
                 let h = dx[i];

@@ -90,7 +90,7 @@ fn run_101_heavy_q03_is_table1_row_202() {
             ("TRATIO", "1.0"),
         ],
     );
-    // The first slope is the law's 28 lb/ft, not the printed 280 (BRIEF §3).
+    // The first slope is the law's 28 lb/ft, not the printed 280 (conventions §3).
     assert!((value(&row, "EJ1_SLOPE") - 28.0).abs() < 1e-12);
     // Tunnel: same Mach and velocity, 0.3 of the flight dynamic pressure and density.
     assert!((value(&row, "MACH") - 0.9).abs() < 1e-12);
@@ -159,7 +159,7 @@ fn run_104_heavy_q03_is_table1_row_206() {
     assert_printed(
         &row,
         &[
-            // Table 1 prints 0.0677 and 0.0003275: typos of 1/15 and 0.00032275 (BRIEF §3).
+            // Table 1 prints 0.0677 and 0.0003275: typos of 1/15 and 0.00032275 (conventions §3).
             ("LAMBDA", "0.0667"),
             ("DTOUT", "0.00032275"),
             ("DT", "0.00032275"),

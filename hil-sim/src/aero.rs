@@ -5,7 +5,7 @@
 //! Two models behind one trait:
 //! - [`Crossflow`]: the viscous-crossflow method for a finless body of revolution (Allen &
 //!   Perkins, extended to high angles by Jorgensen, NASA TR R-474, 1977), built from the
-//!   geometry (BRIEF §4);
+//!   geometry (conventions §4);
 //! - [`Table`]: a tabulated database — CSV of ALPHAS (deg), CA, CN, CLM about the cg.
 //!
 //! Both work in aeroballistic form: the total angle of attack αt ∈ [0°, 180°] between X_B and
@@ -81,7 +81,7 @@ impl Aerodynamics for NoAero {
 }
 
 /// Crossflow drag coefficient of a circular cylinder against crossflow Mach number M·sin α:
-/// the polynomial values of a public missile aerodynamics code as BRIEF §4 quotes them
+/// the polynomial values of a public missile aerodynamics code as conventions §4 quotes them
 /// (1.20 up to 0.2, then 1.22, 1.27, 1.36, 1.49, 1.67, 1.77, 1.78, 1.77 at 0.3 … 1.0); linear
 /// between, constant beyond 1.0.
 pub const CDN_TABLE: [(f64, f64); 10] = [
@@ -98,7 +98,7 @@ pub const CDN_TABLE: [(f64, f64); 10] = [
 ];
 
 /// Crossflow drag proportionality factor η (finite-length cylinder / infinite cylinder)
-/// against fineness ratio l/d: Jorgensen, NASA TR R-474 (1977), as BRIEF §4 quotes it.
+/// against fineness ratio l/d: Jorgensen, NASA TR R-474 (1977), as conventions §4 quotes it.
 pub const ETA_TABLE: [(f64, f64); 3] = [(4.14, 0.613), (5.48, 0.632), (10.5, 0.687)];
 
 /// Linear interpolation in a table of (x, y), held constant outside it.
@@ -125,7 +125,7 @@ pub fn eta(fineness: f64) -> f64 {
     interp(&ETA_TABLE, fineness)
 }
 
-/// The viscous-crossflow model of a finless body of revolution (BRIEF §4; Jorgensen's
+/// The viscous-crossflow model of a finless body of revolution (conventions §4; Jorgensen's
 /// body-alone form, "Jorgensen Eq. 2.12" as AeroSandbox's `fuselage_aerodynamics.py` writes it):
 ///
 /// - CN = (Sb/S)·sin 2α·cos(α/2) + η·Cdn(M sin α)·(Sp/S)·sin²α, the crossflow part acting at

@@ -9,10 +9,10 @@
 //! - Pivot phase (Ref. 3 Section 4.3.6, as the report uses it): one degree of freedom, rotation
 //!   about the pivot's axis (pylon Y_P through the hook): I_H,aa·θ̈ = â·(M_H − ω × I_H·ω), with
 //!   I_H the inertia about the pivot; the reaction force and moment at the pivot follow from
-//!   Eqs. (8) and (9) and are written out.
+//!   Eqs. 8 and 9 and are written out.
 //! - Ejector: it pushes along +Z_P at its foot, XFE aft of the nose at the height of the pivot
 //!   (the rack interface); its stroke is the displacement of that body point along Z_P since
-//!   carriage; force from the case's law (BRIEF §3), zero beyond the stroke.
+//!   carriage; force from the case's law (conventions §3), zero beyond the stroke.
 use crate::aero::Aerodynamics;
 use freedrop_shared::airdata::{AirData, air_data};
 use freedrop_shared::axes::{euler_parameter_rates, trn_from_euler_parameters};
@@ -218,7 +218,7 @@ impl StoreModel {
             }
             loads.air = Some(ad);
         }
-        // Weight, Eq. (10): TRNBE·{0, 0, m·GG}.
+        // Weight, Eq. 10: TRNBE·{0, 0, m·GG}.
         loads.weight = weight(self.mass, self.gg, &(trnbi * self.trnie));
         if let Some(ej) = &self.ejector {
             let foot = s.r + trnbi.transpose() * ej.r_e;
@@ -241,7 +241,7 @@ impl StoreModel {
                     / axis_b.dot(&(i_h * axis_b));
                 let dw = axis_b * thdd;
                 let a_b = dw.cross(&r) + s.w.cross(&s.w.cross(&r));
-                // Reactions, Eqs. (8) and (9): F = R + F_applied; M = M_applied + R_L − r × R.
+                // Reactions, Eqs. 8 and 9: F = R + F_applied; M = M_applied + R_L − r × R.
                 loads.f_r = a_b * self.mass - f_applied;
                 loads.m_r =
                     total_moment(&self.inertia, &s.w, &dw) - m_applied + r.cross(&loads.f_r);

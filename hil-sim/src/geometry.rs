@@ -79,7 +79,7 @@ mod tests {
 
     #[test]
     fn the_600_gal_tank_matches_table1() {
-        // BRIEF §3: 21.667 ft long, 2.717 ft diameter, S = 5.796 ft², l/d = 7.97; symmetric,
+        // conventions §3: 21.667 ft long, 2.717 ft diameter, S = 5.796 ft², l/d = 7.97; symmetric,
         // closed (no base).
         let p = properties(&Geometry::tank_600_gal());
         assert_relative_eq!(p.length, 21.667, epsilon = 1e-3);

@@ -277,7 +277,7 @@ impl Simulation {
         let (loads, acc) = self.model.evaluate(s, self.phase);
         let trnbi = trn_from_euler_parameters(&s.e);
         let v_b = trnbi * s.v;
-        // Eq. (5) rearranged: F/m = DU + ω×U, with F/m the body components of a_I.
+        // Eq. 5 rearranged: F/m = DU + ω×U, with F/m the body components of a_I.
         let dv_b = trnbi * acc.a_i - s.w.cross(&v_b);
         let be = trnbe(&trnbi, &self.model.trnie);
         let ga_cg = measured_acceleration(&dv_b, &s.w, &v_b, &be, self.model.gg); // Eq. 19

@@ -146,7 +146,7 @@ fn pivot_alone_is_a_pendulum() {
 
 #[test]
 fn nose_accelerations_match_the_differentiated_nose_path() {
-    // Eq. (20) through the whole output chain against a second route: the nose's inertial
+    // Eq. 20 through the whole output chain against a second route: the nose's inertial
     // path differentiated twice, minus gravity, projected into body axes.
     let c = builtin("205").unwrap();
     let mut s = Simulation::new(&c).unwrap();
@@ -165,7 +165,7 @@ fn nose_accelerations_match_the_differentiated_nose_path() {
     let h = c.simulation.dt;
     let g_i = s.model.trnie * Vector3::new(0.0, 0.0, s.model.gg);
     let mut worst: f64 = 0.0;
-    // The ejector law jumps at mid-stroke and at the end of the stroke (BRIEF §3): second
+    // The ejector law jumps at mid-stroke and at the end of the stroke (conventions §3): second
     // differences across a jump are meaningless, so compare only once the ejector is done.
     let done = ejector.iter().rposition(|f| *f > 0.0).unwrap() + 2;
     assert!(
@@ -228,7 +228,7 @@ fn the_reports_magnitudes_within_a_factor_of_2() {
 fn rescaled_302_against_101() {
     // Section 3.2: "the scaled vertical drop position is in almost perfect agreement … whereas
     // the rearward tank movement is somewhat over-simulated. Pitch angle is also generally
-    // over-simulated" — over the first tumble, the first 0.5 s (BRIEF §3).
+    // over-simulated" — over the first tumble, the first 0.5 s (conventions §3).
     let a = sim::run(&builtin("101").unwrap(), Some(8), Some(0.5)).unwrap();
     let b = sim::run(
         &builtin("302").unwrap(),

@@ -1,5 +1,5 @@
 //! The store's velocity relative to the air mass and the "idealized" aerodynamic angles and
-//! dynamic pressure, Eqs. (11)–(16). No aircraft flow field: the air mass is undisturbed.
+//! dynamic pressure, Eqs. 11–16. No aircraft flow field: the air mass is undisturbed.
 use crate::{Real, c};
 use nalgebra::{Matrix3, Vector3};
 
@@ -20,25 +20,25 @@ pub struct AirData<T> {
     pub qa: T,
 }
 
-/// Eqs. (11)–(16): air data from the body's attitude relative to inertial axes (`trnbi`), the
+/// Eqs. 11–16: air data from the body's attitude relative to inertial axes (`trnbi`), the
 /// free-stream speed UIIW (ft/s, the aircraft's speed at release, or the tunnel's), the store's
 /// inertial velocity in body axes (UBBI, VBBI, WBBI) and the free-stream density (slug/ft³).
 pub fn air_data<T: Real>(trnbi: &Matrix3<T>, uiiw: T, v_bbi: &Vector3<T>, rho: T) -> AirData<T> {
-    // Eq. (11)
+    // Eq. 11
     let v_biw = trnbi * Vector3::new(uiiw, T::zero(), T::zero());
-    // Eq. (12)
+    // Eq. 12
     let v_bbw = v_biw + v_bbi;
-    // Eq. (15)
+    // Eq. 15
     let vtotbw = v_bbw.norm();
-    // Eq. (13), in its four-quadrant form
+    // Eq. 13, in its four-quadrant form
     let alphas = v_bbw.z.atan2(v_bbw.x);
-    // Eq. (14); a body at rest in still air has no defined sideslip: report zero.
+    // Eq. 14; a body at rest in still air has no defined sideslip: report zero.
     let betas = if vtotbw > T::zero() {
         (v_bbw.y / vtotbw).max(-T::one()).min(T::one()).asin()
     } else {
         T::zero()
     };
-    // Eq. (16)
+    // Eq. 16
     let qa = c::<T>(0.5) * rho * vtotbw * vtotbw;
     AirData {
         v_biw,
@@ -51,7 +51,7 @@ pub fn air_data<T: Real>(trnbi: &Matrix3<T>, uiiw: T, v_bbi: &Vector3<T>, rho: T
 }
 
 /// The body's velocity relative to the air (UBBW, VBBW, WBBW) from ALPHAS, BETAS and VTOTBW —
-/// Eqs. (13)–(15) inverted.
+/// Eqs. 13–15 inverted.
 pub fn wind_velocity<T: Real>(alphas: T, betas: T, vtotbw: T) -> Vector3<T> {
     let (sa, ca) = alphas.sin_cos();
     let (sb, cb) = betas.sin_cos();

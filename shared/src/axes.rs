@@ -55,13 +55,13 @@ impl<T: Real> PitchYawRoll<T> {
     }
 }
 
-/// Euler parameters from yaw-pitch-roll angles, Eq. (3).
+/// Euler parameters from yaw-pitch-roll angles, Eq. 3.
 pub fn euler_parameters_from_ypr<T: Real>(a: YawPitchRoll<T>) -> EulerParameters<T> {
     let half: T = c(0.5);
     let (sps, cps) = (a.psi * half).sin_cos();
     let (sth, cth) = (a.theta * half).sin_cos();
     let (sph, cph) = (a.phi * half).sin_cos();
-    // Eq. (3)
+    // Eq. 3
     let e0 = cph * cth * cps + sph * sth * sps;
     let e1 = -cph * sth * sps + sph * cth * cps;
     let e2 = cph * sth * cps + sph * cth * sps;
@@ -185,13 +185,13 @@ pub fn ypr_from_pyr<T: Real>(a: PitchYawRoll<T>) -> YawPitchRoll<T> {
 }
 
 /// Body-axis rotation rates (PBBI, QBBI, RBBI) from Euler parameters and their time
-/// derivatives (DE0BI..DE3BI), Eq. (4). The derivative need not be exactly tangent (as from
-/// a spline); Eq. (4) is applied as written.
+/// derivatives (DE0BI..DE3BI), Eq. 4. The derivative need not be exactly tangent (as from
+/// a spline); Eq. 4 is applied as written.
 pub fn body_rates<T: Real>(e: &EulerParameters<T>, de: &Quaternion<T>) -> Vector3<T> {
     let two: T = c(2.0);
     let (e0, e1, e2, e3) = (e.w, e.i, e.j, e.k);
     let (d0, d1, d2, d3) = (de.w, de.i, de.j, de.k);
-    // Eq. (4)
+    // Eq. 4
     Vector3::new(
         two * (-e1 * d0 + e0 * d1 + e3 * d2 - e2 * d3),
         two * (-e2 * d0 - e3 * d1 + e0 * d2 + e1 * d3),
@@ -200,7 +200,7 @@ pub fn body_rates<T: Real>(e: &EulerParameters<T>, de: &Quaternion<T>) -> Vector
 }
 
 /// Time derivatives of the Euler parameters from the body rates, Ė = ½·E⊗(0, ω) — the inverse
-/// of Eq. (4), used to integrate attitude.
+/// of Eq. 4, used to integrate attitude.
 pub fn euler_parameter_rates<T: Real>(e: &EulerParameters<T>, w: &Vector3<T>) -> Quaternion<T> {
     let half: T = c(0.5);
     let (e0, e1, e2, e3) = (e.w, e.i, e.j, e.k);
@@ -213,10 +213,10 @@ pub fn euler_parameter_rates<T: Real>(e: &EulerParameters<T>, w: &Vector3<T>) ->
     )
 }
 
-/// The skew-symmetric cross-product operator of Eq. (7): `skew(ω)·v = ω × v`.
+/// The skew-symmetric cross-product operator of Eq. 7: `skew(ω)·v = ω × v`.
 pub fn skew<T: Real>(w: &Vector3<T>) -> Matrix3<T> {
     let z = T::zero();
-    // Eq. (7)
+    // Eq. 7
     Matrix3::new(z, -w.z, w.y, w.z, z, -w.x, -w.y, w.x, z)
 }
 
@@ -339,7 +339,7 @@ mod tests {
         assert_relative_eq!(skew(&w) * v, w.cross(&v), epsilon = 1e-15);
     }
 
-    /// Eq. (4) against finite differences of a known, time-varying rotation, with the body
+    /// Eq. 4 against finite differences of a known, time-varying rotation, with the body
     /// rates computed a second way: from the Euler-angle rates by the classic kinematic
     /// relations p = φ̇ − ψ̇·sθ, q = θ̇·cφ + ψ̇·cθ·sφ, r = −θ̇·sφ + ψ̇·cθ·cφ.
     #[test]
@@ -374,7 +374,7 @@ mod tests {
     }
 
     /// Constant body rates: integrating Ė = ½E⊗ω must give the closed-form rotation
-    /// E(t) = E(0)⊗exp(ωt/2), and Eq. (4) must return ω along the way.
+    /// E(t) = E(0)⊗exp(ωt/2), and Eq. 4 must return ω along the way.
     #[test]
     fn euler_parameter_rates_integrate_to_closed_form() {
         let w = Vector3::new(3.0, -40.0, 7.0);
@@ -479,7 +479,7 @@ mod tests {
             prop_assert!(max_abs(rx(back.omg) * rz(back.eta) * ry(back.nu) - m) < 1e-7);
         }
 
-        /// Eq. (4) inverts Ė = ½E⊗ω for any attitude and rate.
+        /// Eq. 4 inverts Ė = ½E⊗ω for any attitude and rate.
         #[test]
         fn eq4_inverts_parameter_rates(psi in -PI..PI, theta in angle_pitch(), phi in -PI..PI,
                                        p in -500.0..500.0f64, q in -500.0..500.0f64, r in -500.0..500.0f64) {

@@ -1,4 +1,4 @@
-//! Aerodynamic loads ↔ non-dimensional coefficients, Eqs. (17)–(18), with removal of the
+//! Aerodynamic loads ↔ non-dimensional coefficients, Eqs. 17–18, with removal of the
 //! primary damping terms (CLP, CMQ, CNR) and the optional 1/√Λ factor the report uses only when
 //! re-scaled drop data are reduced (Section 3.3).
 //!
@@ -60,7 +60,7 @@ pub struct Flow<T> {
 }
 
 /// The non-dimensional rates (P·XLL, Q·XLM, R·XLN)/(2·VTOTBW·√Λ) that multiply the damping
-/// derivatives in Eq. (18). `sqrt_lambda` is `None` (factor 1) except when reducing re-scaled
+/// derivatives in Eq. 18. `sqrt_lambda` is `None` (factor 1) except when reducing re-scaled
 /// drop data (Section 3.3), where it is `Some(√Λ)`.
 fn damping_increments<T: Real>(
     rates: &Vector3<T>,
@@ -77,7 +77,7 @@ fn damping_increments<T: Real>(
     )
 }
 
-/// Eqs. (17)–(18): coefficients from the aerodynamic force and moment about the cg (body
+/// Eqs. 17–18: coefficients from the aerodynamic force and moment about the cg (body
 /// axes, lb and ft·lb) and the flow state (QA, VTOTBW, body rates).
 pub fn coefficients_from_loads<T: Real>(
     force: &Vector3<T>,
@@ -90,18 +90,18 @@ pub fn coefficients_from_loads<T: Real>(
     let qs = flow.qa * r.s;
     let damp = damping_increments(&flow.rates, flow.vtotbw, r, d, sqrt_lambda);
     Coefficients {
-        // Eq. (17)
+        // Eq. 17
         ca: -force.x / qs,
         cy: force.y / qs,
         cn: -force.z / qs,
-        // Eq. (18)
+        // Eq. 18
         cll: moment.x / (qs * r.xll) - damp.x,
         clm: moment.y / (qs * r.xlm) - damp.y,
         cln: moment.z / (qs * r.xln) - damp.z,
     }
 }
 
-/// The forward direction, Eqs. (17)–(18) solved for the loads: aerodynamic force and moment
+/// The forward direction, Eqs. 17–18 solved for the loads: aerodynamic force and moment
 /// (body axes, about the cg) from static coefficients plus damping.
 pub fn loads_from_coefficients<T: Real>(
     k: &Coefficients<T>,

@@ -8,7 +8,7 @@ use crate::{Real, axes::skew, c, units::G0};
 use nalgebra::{Matrix3, Vector3};
 
 /// Velocity derivatives (DUBBI, DVBBI, DWBBI) from the accelerations measured at the cg
-/// (GAXMBBI…, g), Eq. (19). `trnbe` projects earth axes into body axes; `gg` is the local
+/// (GAXMBBI…, g), Eq. 19. `trnbe` projects earth axes into body axes; `gg` is the local
 /// gravitational acceleration GG (ft/s²).
 pub fn velocity_derivatives<T: Real>(
     ga_cg: &Vector3<T>,
@@ -18,12 +18,12 @@ pub fn velocity_derivatives<T: Real>(
     gg: T,
 ) -> Vector3<T> {
     let g0: T = c(G0);
-    // Eq. (19): {DU} = −[ω̃]{U} + 32.174·({GA} + [TRNBE]{0, 0, GG/32.174})
+    // Eq. 19: {DU} = −[ω̃]{U} + 32.174·({GA} + [TRNBE]{0, 0, GG/32.174})
     -(skew(w) * v) + (ga_cg + trnbe * Vector3::new(T::zero(), T::zero(), gg / g0)) * g0
 }
 
 /// Accelerations an ideal accelerometer at the cg reads (GAXMBBI…, g) from the velocity
-/// derivatives, Eq. (19) solved for {GA}.
+/// derivatives, Eq. 19 solved for {GA}.
 pub fn measured_acceleration<T: Real>(
     dv: &Vector3<T>,
     w: &Vector3<T>,
@@ -35,7 +35,7 @@ pub fn measured_acceleration<T: Real>(
     (dv + skew(w) * v) / g0 - trnbe * Vector3::new(T::zero(), T::zero(), gg / g0)
 }
 
-/// The acceleration (g) an accelerometer at point N reads, from the reading at the cg, Eq. (20).
+/// The acceleration (g) an accelerometer at point N reads, from the reading at the cg, Eq. 20.
 /// `r_n` is (XBNB, YBNB, ZBNB), the point's position relative to the cg in body axes (ft);
 /// `dw` the angular-rate derivatives (DPBBI, DQBBI, DRBBI).
 pub fn transfer_to_point<T: Real>(
@@ -46,11 +46,11 @@ pub fn transfer_to_point<T: Real>(
 ) -> Vector3<T> {
     let g0: T = c(G0);
     let sw = skew(w);
-    // Eq. (20): 32.174{GA_N} = 32.174{GA_B} + [ω̃][ω̃]{r} + [Dω̃]{r}
+    // Eq. 20: 32.174{GA_N} = 32.174{GA_B} + [ω̃][ω̃]{r} + [Dω̃]{r}
     ga_cg + (sw * sw * r_n + skew(dw) * r_n) / g0
 }
 
-/// The acceleration (g) at the cg from a reading at point N, Eq. (20) solved for {GA_B}.
+/// The acceleration (g) at the cg from a reading at point N, Eq. 20 solved for {GA_B}.
 pub fn transfer_to_cg<T: Real>(
     ga_n: &Vector3<T>,
     w: &Vector3<T>,
@@ -66,7 +66,7 @@ pub fn transfer_to_cg<T: Real>(
 /// common origin fixed in the body) reading `ga1`, `ga2` (g), with the body rate `w` known
 /// (e.g. from the gyros).
 ///
-/// Eq. (20) at both points gives `G0·(ga1 − ga2) − ω×(ω×d) = ω̇ × d` with `d = r1 − r2`. Only
+/// Eq. 20 at both points gives `G0·(ga1 − ga2) − ω×(ω×d) = ω̇ × d` with `d = r1 − r2`. Only
 /// the part of ω̇ perpendicular to the baseline `d` is observable from one pair; it is
 /// returned, `ω̇⊥ = d × (ω̇ × d)/|d|²`. For a nose/tail pair on the X_B axis that is DQBBI and
 /// DRBBI, with DPBBI returned as zero. Returns `None` for a zero-length baseline.
@@ -140,7 +140,7 @@ mod tests {
 
     /// Specific force in body axes, in g, at a point fixed in the body at `r` from the cg:
     /// computed from the second derivative of the point's inertial position — the independent
-    /// route to Eqs. (19) and (20).
+    /// route to Eqs. 19 and 20.
     fn specific_force_at(t: f64, r: Vector3<f64>, trnie: &Matrix3<f64>) -> Vector3<f64> {
         let p = |t: f64| Motion::pos(t) + Motion::trnbi(t).transpose() * r;
         let a_i = Motion::d2(p, t, 1e-4);
@@ -260,7 +260,7 @@ mod tests {
     }
 
     proptest! {
-        /// Eq. (19) both ways and Eq. (20) both ways are exact inverses.
+        /// Eq. 19 both ways and Eq. 20 both ways are exact inverses.
         #[test]
         fn transfers_invert(g in prop::array::uniform3(-500.0..500.0f64), w in prop::array::uniform3(-150.0..150.0f64),
                             dw in prop::array::uniform3(-6000.0..6000.0f64), r in prop::array::uniform3(-1.0..1.0f64),

@@ -1,5 +1,5 @@
 //! `freedrop-shared` — what the firmware, the ground station and the simulator must agree on,
-//! written once: the axis systems and transfer math of AEDC-TR-96-7 (Eqs. 3–20), the 1976
+//! written once: the axis systems and transfer math of AEDC-TR-96-7 (Eqs. 3–7, 10–20), the 1976
 //! standard atmosphere, and the dynamic scaling laws of its Appendix A.
 //!
 //! `#![no_std]`, no `alloc`. The transfer math is generic over the float type

@@ -16,9 +16,9 @@
 //! | heavy  | 1         | √(T'/T) (A-49) | 1 (A-48) |
 //! | light  | (T'/T)/Λ (A-54, A-57) | √(T'/T) (A-57) | 1 (A-56) |
 //!
-//! Three misprints in Appendix A are read through: Eq. prints `(g'/g)` where Eq.
-//! gives `(g/g')`, and Eq. likewise where Eq. gives `(g/g')` (harmless for Froude and heavy, where g' = g; only `(g/g')` reproduces the
-//! printed light-law results ), and Eq. prints `√(Λ·(T'/T))` where Eq.
+//! Three misprints in Appendix A are read through: Eq. A-35 prints `(g'/g)` where Eq. A-28
+//! gives `(g/g')`, and Eq. A-36 likewise where Eq. A-31 gives `(g/g')` (harmless for Froude and heavy, where g' = g; only `(g/g')` reproduces the
+//! printed light-law results ), and Eq. A-41 prints `√(Λ·(T'/T))` where Eq. A-14
 //! gives `√(Λ·(T/T'))`. For the light law the motion ratios keep g'/g:
 //! the report's "identical to those for Froude and heavy scaling" holds only where g' = g.
 //!
@@ -269,7 +269,7 @@ impl Scaling {
     }
 
     /// One segment of an ejector force law to model scale: F' = F·(Q'/Q)·Λ², s' = Λ·s, so the
-    /// slope scales by (Q'/Q)·Λ (BRIEF §3).
+    /// slope scales by (Q'/Q)·Λ (conventions §3).
     pub fn ejector_to_model(&self, seg: &EjectorSegment) -> EjectorSegment {
         self.map_ejector(seg, |p, x| self.to_model(p, x))
     }
@@ -374,7 +374,7 @@ mod tests {
 
     #[test]
     fn motion_ratios_match_equation_1() {
-        // Eq. (1): t' = t√Λ, UBBI' = UBBI√Λ, DUBBI' = DUBBI, angles equal, QBBI' = QBBI/√Λ,
+        // Eq. 1: t' = t√Λ, UBBI' = UBBI√Λ, DUBBI' = DUBBI, angles equal, QBBI' = QBBI/√Λ,
         // DQBBI' = DQBBI/Λ.
         let s = heavy(0.3);
         assert_relative_eq!(s.ratio(Property::Time), L.sqrt(), max_relative = 1e-15);
@@ -556,7 +556,7 @@ mod tests {
         assert_eq!(ejector_force(&law, -0.01), 8700.0);
         assert_eq!(ejector_force(&[], 0.1), 0.0);
         // Model scale (run 202): 11.6 − 28·s' and 8.333 − 84·s' — Table 1 prints 280 for the
-        // first slope, ten times the law's value (BRIEF §3).
+        // first slope, ten times the law's value (conventions §3).
         let s = heavy(0.3);
         let m: [EjectorSegment; 2] = [s.ejector_to_model(&law[0]), s.ejector_to_model(&law[1])];
         assert_relative_eq!(m[0].f0, 11.6, epsilon = 1e-12);

@@ -77,7 +77,7 @@ fn every_builtin_model_run_is_its_source_scaled() {
         let s = m.scaling().unwrap();
         assert_eq!(s.law(), Law::Heavy, "{run}");
         assert!(close(s.lambda(), 1.0 / 15.0));
-        // The drop lasts 1 s of flight time: 0.2582 s at 1/15 scale (BRIEF §3).
+        // The drop lasts 1 s of flight time: 0.2582 s at 1/15 scale (conventions §3).
         assert!((m.simulation.duration - 0.2582).abs() < 5e-5, "{run}");
         assert!(close(full.simulation.duration, 1.0));
     }

@@ -7,7 +7,7 @@ use freedrop_shared::scaling::Property;
 use freedrop_shared::units::G0;
 use serde::{Deserialize, Serialize};
 
-/// The flight condition at release (BRIEF §3).
+/// The flight condition at release (conventions §3).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, rename_all = "UPPERCASE")]
 pub struct Flight {
@@ -37,7 +37,7 @@ fn default_gg() -> f64 {
 
 /// Free-stream conditions the case runs in: flight for a full-scale case, the tunnel for a
 /// model-scale one (same Mach under heavy and light laws, static temperature T'/T times flight,
-/// density such that the dynamic pressure is Q'/Q times flight; BRIEF §3).
+/// density such that the dynamic pressure is Q'/Q times flight; conventions §3).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FreeStream {
     /// Mach number.

@@ -1,5 +1,5 @@
 //! Cases: a store, its carriage and ejector, the flight condition and the simulation settings —
-//! the fields of Table 1 plus what the report states in its text (BRIEF §3). This file is the
+//! the fields of Table 1 plus what the report states in its text (conventions §3). This file is the
 //! case itself, its loading from a TOML file and its validation; its parts are beside it:
 //!
 //! - [`store`]: mass properties, pivot, ejector and aerodynamic model of the store;

@@ -8,7 +8,7 @@ use super::{
 use freedrop_shared::scaling::{EjectorSegment, Law, Scaling};
 use freedrop_shared::units::G0;
 
-/// The report's flight condition and carriage (BRIEF §3): Mach 0.9 at 5,000 ft, standard day;
+/// The report's flight condition and carriage (conventions §3): Mach 0.9 at 5,000 ft, standard day;
 /// aircraft at 2.0° angle of attack on a 9.4° flight path (11.4° nose-up attitude), store
 /// pitch incidence −3.4° (8.0° to the horizon, −1.4° angle of attack at release).
 fn report_flight() -> Flight {
@@ -281,7 +281,7 @@ mod tests {
         assert_relative_eq!(p.xbbh, 0.3233, epsilon = 5e-5);
         assert_eq!(p.thabpr, -15.0);
         // The pivot is the same hook point, 19.308 ft aft of the nose and 2.283 ft above the
-        // centreline, in 101 and 104 (BRIEF §3).
+        // centreline, in 101 and 104 (conventions §3).
         for r in ["101", "104"] {
             let c = builtin(r).unwrap();
             let p = c.pivot.unwrap();

@@ -10,7 +10,7 @@ use std::path::PathBuf;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "UPPERCASE")]
 pub enum AeroModel {
-    /// Viscous crossflow with the Munk couple, from the geometry (BRIEF §4).
+    /// Viscous crossflow with the Munk couple, from the geometry (conventions §4).
     #[default]
     Crossflow,
     /// A tabulated database: CSV of ALPHAS (deg), CA, CN, CLM about the cg.
@@ -34,7 +34,7 @@ pub struct Aero {
     pub table: Option<PathBuf>,
 }
 
-/// CA0 for the finless tank near Mach 0.9: BRIEF §4 gives "of order 0.1–0.3"; 0.2 is the
+/// CA0 for the finless tank near Mach 0.9: conventions §4 gives "of order 0.1–0.3"; 0.2 is the
 /// middle, typical of a streamlined body of fineness ratio 8 with transonic wave drag
 /// (Hoerner, Fluid-Dynamic Drag, 1965, ch. 16).
 pub const DEFAULT_CA0: f64 = 0.2;
@@ -161,7 +161,7 @@ pub struct Pivot {
     pub thabpr: f64,
 }
 
-/// The ejector: station, stroke and force law (BRIEF §3).
+/// The ejector: station, stroke and force law (conventions §3).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "UPPERCASE", try_from = "EjectorRaw")]
 pub struct Ejector {

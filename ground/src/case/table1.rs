@@ -221,7 +221,7 @@ mod tests {
             .filter(|c| !c.agrees)
             .map(|c| (c.run.as_str(), c.field.as_str()))
             .collect();
-        // BRIEF §3: three of the four printed model-scale slopes are ten times the law's value
+        // conventions §3: three of the four printed model-scale slopes are ten times the law's value
         // (only 202's second slope, 84, matches; 201 prints both slopes ×10, 202–206 the
         // first); 206's scale factor 0.0677 and the output step 0.0003275 of 204–206 are typos.
         let mut want = vec![("201", "EJ1_SLOPE"), ("201", "EJ2_SLOPE")];

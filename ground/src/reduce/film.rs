@@ -7,7 +7,8 @@
 //!    velocities, then of the velocities → accelerations;
 //! 3. Euler parameters from the angles (Eq. 3), their Akima derivatives, body rates (Eq. 4),
 //!    and the rates' derivatives;
-//! 4. body velocities UBBI… = TRNBI·V (Eq. 7) and their derivatives DUBBI… = TRNBI·A − ω×U;
+//! 4. body velocities UBBI… = TRNBI·V (Section 2.3) and their derivatives
+//!    DUBBI… = TRNBI·A − ω×U (Eq. 5 rearranged);
 //! 5. total force m·TRNBI·A less the weight (Eqs. 5, 10); the frame's moments, ejector,
 //!    air data and coefficients ([`super::frame`]);
 //! 6. pivot release from the motion ([`super::release`]): the pivot point leaving its socket.
@@ -166,7 +167,7 @@ pub fn reduce_film(case: &Case, film: &Film, opt: &Options) -> Result<Reduced, R
             de[k][c] = d;
         }
     }
-    // body rates, Eq. (4), and their derivatives
+    // body rates, Eq. 4, and their derivatives
     let w: Vec<Vector3<f64>> = (0..n)
         .map(|k| {
             let q = EulerParameters::from_quaternion(Quaternion::new(
@@ -220,7 +221,7 @@ pub fn reduce_film(case: &Case, film: &Film, opt: &Options) -> Result<Reduced, R
             dv_b,
             w: w[k],
             dw: dw[k],
-            // Eq. (5) less the weight, Eq. (10)
+            // Eq. 5 less the weight, Eq. 10
             force: body.force_from_motion(&dv_b, &w[k], &v_b, &trnbi),
         }
     });

@@ -57,7 +57,8 @@ pub(super) fn reduce_frames(
     }
 }
 
-/// Eqs. (6), (11)–(18) for one frame (`on_pivot` by the release test): the row of [`COLUMNS`](super::COLUMNS) and the phase.
+/// Eqs. 6, 8–9 (the ejector's force and moment removed) and 11–18 for one frame (`on_pivot`
+/// by the release test): the row of [`COLUMNS`](super::COLUMNS) and the phase.
 pub(super) fn reduce_frame(
     body: &RigidBody<f64>,
     ej: Option<&Ejector<'_>>,
@@ -67,7 +68,7 @@ pub(super) fn reduce_frame(
 ) -> (Row, Phase) {
     let ad = air_data(&f.trnbi, body.uiiw, &f.v_b, body.rho);
     let mut force = f.force;
-    // Eq. (6)
+    // Eq. 6
     let mut moment = body.moment_from_motion(&f.w, &f.dw);
     let mut phase = if on_pivot { Phase::Pivot } else { Phase::Free };
     if let Some((at, law)) = ej {

@@ -152,7 +152,7 @@ pub fn reduce_telemetry(
         let ga: Vec<Vector3<f64>> = if tel.ga_cg.is_some() {
             cg
         } else {
-            // the triad at the nose: carried to the cg by Eq. (20)
+            // the triad at the nose: carried to the cg by Eq. 20
             (0..n)
                 .map(|k| transfer_to_cg(&nose[k], &w[k], &dw[k], &r_nose))
                 .collect()
@@ -206,7 +206,7 @@ pub fn reduce_telemetry(
             e: [q.w, q.i, q.j, q.k],
             trnbi,
             v_b,
-            // Eq. (19)
+            // Eq. 19
             dv_b: velocity_derivatives(&ga[k], &w[k], &v_b, &(trnbi * body.trnie), body.gg),
             w: w[k],
             dw: dw[k],

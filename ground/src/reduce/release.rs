@@ -23,7 +23,7 @@ pub(super) fn from_positions(
 }
 
 /// The instrument path's release: on the pivot the pivot point does not move, so its
-/// acceleration — the cg's specific force (g, in `kin`) carried to it by Eq. (20), plus gravity
+/// acceleration — the cg's specific force (g, in `kin`) carried to it by Eq. 20, plus gravity
 /// `g_i` (inertial axes, ft/s²) — is zero; the store is free when that exceeds `limit_g` (a
 /// few g: the sensors' noise after the filter is a fraction of a g) for 1 ms running, from
 /// `lead` s (the filter's half window) after it started: the centred filter sees the step

@@ -7,25 +7,25 @@ use nalgebra::{Matrix3, Vector3};
 mod rigid_body;
 pub use rigid_body::{EjectorAtCarriage, RigidBody};
 
-/// Total force on the store from its motion, Eq. (5): {F} = m{DU} + m[ω̃]{U}.
+/// Total force on the store from its motion, Eq. 5: {F} = m{DU} + m[ω̃]{U}.
 pub fn total_force<T: Real>(
     mass: T,
     du: &Vector3<T>,
     w: &Vector3<T>,
     u: &Vector3<T>,
 ) -> Vector3<T> {
-    // Eq. (5)
+    // Eq. 5
     (du + skew(w) * u) * mass
 }
 
-/// Total moment about the cg from the rates and their derivatives, Eq. (6):
+/// Total moment about the cg from the rates and their derivatives, Eq. 6:
 /// {M} = [ω̃][I]{ω} + [I]{ω̇}.
 pub fn total_moment<T: Real>(inertia: &Matrix3<T>, w: &Vector3<T>, dw: &Vector3<T>) -> Vector3<T> {
-    // Eq. (6)
+    // Eq. 6
     skew(w) * (inertia * w) + inertia * dw
 }
 
-/// Eq. (6) solved for the angular acceleration under the moment `m`: {ω̇} = [I]⁻¹({M} − [ω̃][I]{ω}).
+/// Eq. 6 solved for the angular acceleration under the moment `m`: {ω̇} = [I]⁻¹({M} − [ω̃][I]{ω}).
 pub fn angular_acceleration<T: Real>(
     inertia: &Matrix3<T>,
     inertia_inv: &Matrix3<T>,
@@ -35,9 +35,9 @@ pub fn angular_acceleration<T: Real>(
     inertia_inv * (m - skew(w) * (inertia * w))
 }
 
-/// The weight in body axes, Eq. (10): TRNBE·{0, 0, m·GG} with TRNBE = TRNBI·TRNIE.
+/// The weight in body axes, Eq. 10: TRNBE·{0, 0, m·GG} with TRNBE = TRNBI·TRNIE.
 pub fn weight<T: Real>(mass: T, gg: T, trnbe: &Matrix3<T>) -> Vector3<T> {
-    // Eq. (10)
+    // Eq. 10
     trnbe * Vector3::new(T::zero(), T::zero(), mass * gg)
 }
 

@@ -62,8 +62,8 @@ impl<T: Real> RigidBody<T> {
         Matrix3::new(ixx, -ixy, -ixz, -ixy, iyy, -iyz, -ixz, -iyz, izz)
     }
 
-    /// The non-gravitational force the motion implies, body axes: Eq. (5) less the weight,
-    /// Eq. (10), at attitude `trnbi`.
+    /// The non-gravitational force the motion implies, body axes: Eq. 5 less the weight,
+    /// Eq. 10, at attitude `trnbi`.
     pub fn force_from_motion(
         &self,
         du: &Vector3<T>,
@@ -74,7 +74,7 @@ impl<T: Real> RigidBody<T> {
         total_force(self.mass, du, w, u) - weight(self.mass, self.gg, &(trnbi * self.trnie))
     }
 
-    /// The moment about the cg the rates imply, Eq. (6).
+    /// The moment about the cg the rates imply, Eq. 6.
     pub fn moment_from_motion(&self, w: &Vector3<T>, dw: &Vector3<T>) -> Vector3<T> {
         total_moment(&self.inertia, w, dw)
     }
