@@ -6,7 +6,7 @@
 //! rest, and the cg's specific force interpolated between the pairs (Y and Z; no X
 //! accelerometer, so no CA from this layout).
 use super::ReduceError;
-use super::instrument::Kinematics;
+use super::kinematics::Kinematics;
 use crate::case::Case;
 use freedrop_shared::kinematics::angular_acceleration_from_pair;
 use nalgebra::Vector3;

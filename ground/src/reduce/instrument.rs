@@ -11,6 +11,7 @@
 //! [`strapdown`]: super::strapdown
 use super::body::{ejector, for_reduction};
 use super::frame::{FrameState, reduce_frames};
+use super::kinematics::Kinematics;
 use super::record::InstrumentRecord;
 use super::row::col;
 use super::strapdown::strapdown;
@@ -50,16 +51,6 @@ impl Default for InstrumentOptions {
             angular_from_pair: false,
         }
     }
-}
-
-/// Rates (rad/s), their derivatives (rad/s²) and the cg's specific force (g), per sample.
-pub(super) struct Kinematics {
-    /// PBBI, QBBI, RBBI.
-    pub w: Vec<Vector3<f64>>,
-    /// DPBBI, DQBBI, DRBBI.
-    pub dw: Vec<Vector3<f64>>,
-    /// GAXMBBI, GAYMBBI, GAZMBBI.
-    pub ga: Vec<Vector3<f64>>,
 }
 
 /// Filter `y[lo..hi]` (times `t[lo..hi]`) over ± `half` s into `out[lo..hi]`'s component `a`,

@@ -6,7 +6,9 @@
 //! - [`instrument`]: onboard rate gyros and accelerometers, filtered and integrated
 //!   ([`strapdown`]); with the six-accelerometer layout, [`gyro_free`] (Eq. 20 pairs) in place
 //!   of the gyros;
-//! - [`release`]: the pivot release found from the motion, on either path;
+//! - [`kinematics`]: the per-sample rates, angular accelerations and cg specific force the
+//!   instrument paths give; [`release`]: the pivot release found from the motion, on either
+//!   path;
 //! - [`frame`]: what every path does with a frame's kinematics — moments (Eq. 6), the
 //!   ejector's force removed, air data and coefficients with the damping terms removed;
 //! - [`body`]: the store as a rigid body from the case (`freedrop_shared::dynamics::RigidBody`);
@@ -23,6 +25,7 @@ pub mod film;
 mod frame;
 pub mod gyro_free;
 pub mod instrument;
+mod kinematics;
 pub mod output;
 pub mod record;
 mod release;

@@ -1,7 +1,7 @@
 //! Pivot release found from the motion (Section 2.3: the reactions act until the store leaves
 //! its pivot, so no coefficient exists before): on the film path the pivot point leaving its
 //! socket, on the instrument path the pivot point's acceleration (Eq. 20) leaving zero.
-use super::instrument::Kinematics;
+use super::kinematics::Kinematics;
 use freedrop_shared::axes::{EulerParameters, trn_from_euler_parameters};
 use freedrop_shared::kinematics::transfer_to_point;
 use freedrop_shared::units::G0;
