@@ -425,12 +425,14 @@ impl<const C: usize> Packer<C> {
                 break;
             }
             // Events logged in this range go again first.
-            for &e in self.log.iter() {
-                let sample = e.event.sample;
+            // (field by field: a whole-struct copy between two fields of `self` makes the
+            // compiler link a 1.5 KB memmove into the board build)
+            for &TimedEvent { time_us, event } in self.log.iter() {
+                let sample = event.sample;
                 if sample.wrapping_sub(next) < u32::from(self.cfg.block_len)
                     && sample.wrapping_sub(from) < end.wrapping_sub(from)
                 {
-                    let _ = self.events.push_back(e);
+                    let _ = self.events.push_back(TimedEvent { time_us, event });
                 }
             }
             // Up to a block of consecutive recorded sets from `next`.

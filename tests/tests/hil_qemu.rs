@@ -35,7 +35,13 @@ fn runs_204_and_206_under_qemu() {
         let s = summarise(&case, &c, &out);
         assert_eq!(s.target, "qemu");
         // every set received, each equal to the firmware's count
-        assert_eq!((s.sets_sent, s.sets_received), (2581, 2581), "{run}");
+        // (the target's report in the message: an overrun or an early stop shows there)
+        assert_eq!(
+            (s.sets_sent, s.sets_received),
+            (2581, 2581),
+            "{run}: {:?}",
+            s.target_work
+        );
         assert_eq!(
             (s.sets_lost, s.count_mismatches, s.frames_bad),
             (0, 0, 0),
