@@ -11,9 +11,10 @@
 //! freedrop.run(["scale", "--run", "999"]).fails(2).says("no built-in run 999").one_message();
 //! ```
 use std::ffi::{OsStr, OsString};
-use std::io::Write;
+use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 use std::process::{Child, ChildStdout, Command, ExitStatus, Output, Stdio};
+use std::time::{Duration, Instant};
 
 /// A binary, and the folder it runs in (the test's own by default).
 #[derive(Clone, Debug)]
@@ -92,6 +93,61 @@ impl Cli {
         let output = child
             .wait_with_output()
             .unwrap_or_else(|e| panic!("`{line}`: {e}"));
+        Run::new(line, output)
+    }
+
+    /// Run to the end with no input, killed (and the test failed) if it has not ended within
+    /// `limit`: for inputs that must be refused quickly instead of running without end.
+    pub fn run_within<I, S>(&self, args: I, limit: Duration) -> Run
+    where
+        I: IntoIterator<Item = S>,
+        S: AsRef<OsStr>,
+    {
+        let mut spawned = self.spawn(args);
+        let line = spawned.line.clone();
+        let mut child = spawned.child.take().expect("just started");
+        // read both streams while it runs, so that a full pipe cannot stall it
+        let drain = |r: Option<Box<dyn Read + Send>>| {
+            std::thread::spawn(move || {
+                let mut buf = Vec::new();
+                if let Some(mut r) = r {
+                    let _ = r.read_to_end(&mut buf);
+                }
+                buf
+            })
+        };
+        let out = drain(
+            child
+                .stdout
+                .take()
+                .map(|r| Box::new(r) as Box<dyn Read + Send>),
+        );
+        let err = drain(
+            child
+                .stderr
+                .take()
+                .map(|r| Box::new(r) as Box<dyn Read + Send>),
+        );
+        let started = Instant::now();
+        let status = loop {
+            match child.try_wait() {
+                Ok(Some(status)) => break status,
+                Ok(None) if started.elapsed() < limit => {
+                    std::thread::sleep(Duration::from_millis(20));
+                }
+                Ok(None) => {
+                    let _ = child.kill();
+                    let _ = child.wait();
+                    panic!("`{line}` did not end within {limit:?}");
+                }
+                Err(e) => panic!("`{line}`: {e}"),
+            }
+        };
+        let output = Output {
+            status,
+            stdout: out.join().unwrap_or_default(),
+            stderr: err.join().unwrap_or_default(),
+        };
         Run::new(line, output)
     }
 

@@ -14,7 +14,7 @@
 //! 6. pivot release from the motion ([`super::release`]): the pivot point leaving its socket.
 use super::body::{ejector, for_reduction};
 use super::frame::{FrameState, reduce_frames};
-use super::{Options, ReduceError, Reduced, release};
+use super::{MIN_FRAMES, Options, ReduceError, Reduced, check_length, release};
 use crate::akima::Akima;
 use crate::case::Case;
 use crate::columns::{Cells, position, read_columns};
@@ -58,12 +58,10 @@ pub fn read_film(path: &Path) -> Result<Film, ReduceError> {
         Cells::Finite(Some(&hint)),
     )?;
     let [time, x, y, z, psi, tha, phi]: [Vec<f64>; 7] = table.cols.try_into().unwrap_or_default();
-    if time.len() < 5 {
-        return Err(ReduceError::Input {
-            path: path.display().to_string(),
-            message: format!("{} frames: the reduction needs at least 5", time.len()),
-        });
-    }
+    check_length("frames", time.len(), MIN_FRAMES).map_err(|e| ReduceError::Input {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    })?;
     Ok(Film {
         time,
         r: [x, y, z],
@@ -120,6 +118,7 @@ pub fn reduce_film(case: &Case, film: &Film, opt: &Options) -> Result<Reduced, R
     let (body, law) = for_reduction(case)?;
     let t = &film.time;
     let n = t.len();
+    check_length("frames", n, MIN_FRAMES)?;
     let mut r = film.r.clone();
     let mut ang = film.angles.clone();
     let mut spikes = [0usize; 6];

@@ -66,6 +66,29 @@ pub enum ReduceError {
     /// The case lacks something the reduction needs.
     #[error("the case {0}")]
     Incomplete(String),
+    /// Too few samples or frames to reduce (the filters' windows and the release need more).
+    #[error("{n} {what}: the reduction needs at least {min}")]
+    TooShort {
+        /// Samples or frames.
+        what: &'static str,
+        /// How many there are.
+        n: usize,
+        /// How many the reduction needs.
+        min: usize,
+    },
+}
+
+/// The fewest telemetry samples the instrument path reduces.
+pub const MIN_SAMPLES: usize = 20;
+/// The fewest film frames the film path reduces.
+pub const MIN_FRAMES: usize = 5;
+
+/// Refuse a record of `n` `what` shorter than `min`.
+pub(crate) fn check_length(what: &'static str, n: usize, min: usize) -> Result<(), ReduceError> {
+    if n < min {
+        return Err(ReduceError::TooShort { what, n, min });
+    }
+    Ok(())
 }
 
 impl From<ColumnsError> for ReduceError {
@@ -124,4 +147,44 @@ pub struct Reduced {
     pub release_time: Option<f64>,
     /// Spikes removed, per film column (XFBF … PHIBF).
     pub spikes: [usize; 6],
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::case::builtin;
+
+    /// A record too short for the filters' windows is refused, never indexed past its end
+    /// (`freedrop-hil size --rates 2` gave the reduction an empty record).
+    #[test]
+    fn short_records_are_refused() {
+        let case = builtin("204").unwrap();
+        for n in [0, 1, MIN_SAMPLES - 1] {
+            let t: Vec<f64> = (0..n).map(|k| k as f64 * 1e-3).collect();
+            let tel = InstrumentRecord {
+                rates: [t.clone(), t.clone(), t.clone()],
+                ga_cg: Some([t.clone(), t.clone(), t.clone()]),
+                time: t,
+                ..Default::default()
+            };
+            let e = reduce_telemetry(&case, &tel, &InstrumentOptions::default()).unwrap_err();
+            assert_eq!(
+                e.to_string(),
+                format!("{n} samples: the reduction needs at least {MIN_SAMPLES}")
+            );
+        }
+        for n in [0, 1, MIN_FRAMES - 1] {
+            let t: Vec<f64> = (0..n).map(|k| k as f64 * 1e-3).collect();
+            let film = Film {
+                r: [t.clone(), t.clone(), t.clone()],
+                angles: [t.clone(), t.clone(), t.clone()],
+                time: t,
+            };
+            let e = reduce_film(&case, &film, &Options::default()).unwrap_err();
+            assert!(
+                matches!(e, ReduceError::TooShort { n: m, .. } if m == n),
+                "{e}"
+            );
+        }
+    }
 }

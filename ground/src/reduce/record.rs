@@ -2,8 +2,8 @@
 //! units — the cg or nose accelerometer triads (g) and the rate gyros (rad/s), or the
 //! gyro-free layout's six accelerometers — and its check against the case through the
 //! stream's self-description (`link.json`).
-use super::ReduceError;
 use super::gyro_free::GYRO_FREE_COLUMNS;
+use super::{MIN_SAMPLES, ReduceError, check_length};
 use crate::case::Case;
 use crate::columns::{Cells, read_columns};
 use std::path::Path;
@@ -70,12 +70,10 @@ pub fn read_telemetry(path: &Path) -> Result<InstrumentRecord, ReduceError> {
     )?;
     let mut cols = table.cols.into_iter();
     let time = cols.next().unwrap_or_default();
-    if time.len() < 20 {
-        return Err(ReduceError::Input {
-            path: path.display().to_string(),
-            message: format!("{} samples: the reduction needs at least 20", time.len()),
-        });
-    }
+    check_length("samples", time.len(), MIN_SAMPLES).map_err(|e| ReduceError::Input {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    })?;
     let (gyro_free, has_cg, has_nose) = layout;
     if gyro_free {
         // (no gyros: the rates come from the accelerometers)
