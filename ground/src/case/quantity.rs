@@ -183,6 +183,34 @@ pub fn parse_non_negative(s: &str) -> Result<f64, String> {
     parse_bounded(s, |x| x >= 0.0, "≥ 0")
 }
 
+/// The longest span of time a command-line value takes, s: one week (`listen --duration`,
+/// `--status`).
+pub const MAX_SECONDS: f64 = 604_800.0;
+
+/// Parse a span of time, s: a finite number greater than 0 and at most [`MAX_SECONDS`].
+pub fn parse_seconds(s: &str) -> Result<f64, String> {
+    parse_bounded(
+        s,
+        |x| x > 0.0 && x <= MAX_SECONDS,
+        "greater than 0 and at most 604800 (one week)",
+    )
+}
+
+/// Parse a span of time, s, or 0 (none): at most [`MAX_SECONDS`].
+pub fn parse_seconds_or_zero(s: &str) -> Result<f64, String> {
+    parse_bounded(
+        s,
+        |x| (0.0..=MAX_SECONDS).contains(&x),
+        "from 0 to 604800 (one week)",
+    )
+}
+
+/// Seconds as a [`std::time::Duration`]: an error, never a panic, for a negative, non-finite
+/// or too large value.
+pub fn duration_of(seconds: f64) -> Result<std::time::Duration, String> {
+    std::time::Duration::try_from_secs_f64(seconds).map_err(|e| format!("{seconds} s: {e}"))
+}
+
 fn parse_bounded(s: &str, ok: impl Fn(f64) -> bool, bound: &str) -> Result<f64, String> {
     let x: f64 = s
         .trim()
@@ -271,6 +299,25 @@ pub fn ratio<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Spans of time are bounded before they become a `Duration` (1e300 s used to panic).
+    #[test]
+    fn spans_of_time_are_bounded() {
+        assert_eq!(parse_seconds("2.5"), Ok(2.5));
+        assert_eq!(parse_seconds("604800"), Ok(MAX_SECONDS));
+        for bad in ["0", "-1", "NaN", "inf", "1e20", "1e300", "604801"] {
+            assert!(
+                parse_seconds(bad).unwrap_err().contains("one week"),
+                "{bad}"
+            );
+        }
+        assert_eq!(parse_seconds_or_zero("0"), Ok(0.0));
+        assert!(parse_seconds_or_zero("-1").is_err());
+        assert_eq!(duration_of(1.5), Ok(std::time::Duration::from_millis(1500)));
+        for bad in [1e300, 1e20, -1.0, f64::NAN, f64::INFINITY] {
+            assert!(duration_of(bad).is_err(), "{bad}");
+        }
+    }
 
     #[test]
     fn quantities_with_units() {

@@ -1,14 +1,13 @@
 //! `freedrop decode` and `freedrop listen`: their arguments, and the calls into
 //! [`crate::decode`] and [`crate::listen`] they make.
 use super::Failure;
-use crate::case::quantity::parse_positive;
+use crate::case::quantity::{duration_of, parse_seconds, parse_seconds_or_zero};
 use crate::decode::{DecodeError, decode_to_dir, summary, truncated};
 use crate::listen::{ListenConfig, ListenError, listen, write_summary};
 use clap::Args;
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::Duration;
 
 /// `freedrop decode`'s arguments.
 #[derive(Args)]
@@ -48,11 +47,11 @@ pub struct ListenArgs {
     /// (repeatable), e.g. --replay 1200:64.
     #[arg(long, value_name = "FROM:COUNT", value_parser = replay_range)]
     pub replay: Vec<(u32, u32)>,
-    /// Stop after this many seconds.
-    #[arg(long, value_parser = parse_positive)]
+    /// Stop after this many seconds (greater than 0, at most 604800: one week).
+    #[arg(long, value_parser = parse_seconds)]
     pub duration: Option<f64>,
-    /// Status line every N seconds (0: none).
-    #[arg(long, default_value = "1")]
+    /// Status line every N seconds (0: none; at most 604800: one week).
+    #[arg(long, default_value = "1", value_parser = parse_seconds_or_zero)]
     pub status: f64,
 }
 
@@ -105,8 +104,15 @@ pub fn run_listen(a: ListenArgs) -> Result<String, Failure> {
         rate: a.rate,
         auto_replay: a.auto_replay,
         replay: a.replay.clone(),
-        duration: a.duration.map(Duration::from_secs_f64),
-        status_every: (a.status > 0.0).then(|| Duration::from_secs_f64(a.status)),
+        duration: a
+            .duration
+            .map(duration_of)
+            .transpose()
+            .map_err(Failure::usage)?,
+        status_every: (a.status > 0.0)
+            .then(|| duration_of(a.status))
+            .transpose()
+            .map_err(Failure::usage)?,
     };
     let summary = listen(&cfg, stop, |line| eprintln!("{line}"))
         .map_err(|e| Failure::new(matches!(e, ListenError::Open { .. }), e.to_string()))?;
