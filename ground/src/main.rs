@@ -10,6 +10,7 @@ use clap::{Parser, Subcommand};
 use freedrop_ground::cli::capture::{self, DecodeArgs, ListenArgs};
 use freedrop_ground::cli::reduce::{ReduceArgs, ReportArgs, run_reduce, run_report};
 use freedrop_ground::cli::scale::{self, ScaleArgs};
+use freedrop_ground::cli::write_stdout;
 use std::process::ExitCode;
 
 #[derive(Parser)]
@@ -53,10 +54,13 @@ fn main() -> ExitCode {
         Command::Report(a) => (run_report(a), false),
     };
     match result {
-        Ok(text) if to_stdout => {
-            print!("{text}");
-            ExitCode::SUCCESS
-        }
+        Ok(text) if to_stdout => match write_stdout(text.as_bytes()) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(f) => {
+                eprintln!("error: {}", f.message);
+                ExitCode::from(f.code)
+            }
+        },
         Ok(text) => {
             eprint!("{text}");
             ExitCode::SUCCESS

@@ -72,20 +72,31 @@ const HOSTILE: &[(&[&str], i32, &str)] = &[
 #[test]
 fn hostile_inputs_are_refused() {
     let d = tempfile::tempdir().unwrap();
-    for (k, (args, code, says)) in HOSTILE.iter().enumerate() {
-        let out = d.path().join(format!("out{k}"));
-        let args: Vec<&str> = args
-            .iter()
-            .map(|a| {
-                if *a == "OUT" {
-                    out.to_str().unwrap()
-                } else {
-                    a
-                }
-            })
-            .collect();
-        let run = freedrop().run_within(&args, LIMIT);
-        run.fails(*code).says(says);
-        assert!(!run.stderr().contains("panicked"), "{}", run.stderr());
+    freedrop().refuses_all(HOSTILE, d.path(), LIMIT);
+}
+
+/// Item 3: a closed pipe ends the output quietly (exit 0, no panic), as Unix tools do.
+#[test]
+fn a_closed_pipe_ends_the_output_quietly() {
+    let commands: &[&[&str]] = &[
+        &[
+            "scale",
+            "--run",
+            "101",
+            "--law",
+            "heavy",
+            "--lambda",
+            "1/15",
+            "--q-ratio",
+            "0.3",
+        ],
+        &["scale", "--check-table1"],
+    ];
+    for args in commands {
+        let run = freedrop().run_with_stdout_closed(*args, LIMIT);
+        run.succeeds();
+        for bad in ["panicked", "Broken pipe", "error:"] {
+            assert!(!run.stderr().contains(bad), "{args:?}: {}", run.stderr());
+        }
     }
 }

@@ -34,20 +34,42 @@ const HOSTILE: &[(&[&str], i32, &str)] = &[
 #[test]
 fn hostile_inputs_are_refused() {
     let d = tempfile::tempdir().unwrap();
-    for (k, (args, code, says)) in HOSTILE.iter().enumerate() {
-        let out = d.path().join(format!("out{k}"));
-        let args: Vec<&str> = args
-            .iter()
-            .map(|a| {
-                if *a == "OUT" {
-                    out.to_str().unwrap()
-                } else {
-                    a
-                }
-            })
-            .collect();
-        let run = hil().run_within(&args, LIMIT);
-        run.fails(*code).says(says);
-        assert!(!run.stderr().contains("panicked"), "{}", run.stderr());
+    hil().refuses_all(HOSTILE, d.path(), LIMIT);
+}
+
+/// Item 3: `freedrop-hil run … | head -1` panicked "failed printing to stdout". Every
+/// subcommand that writes to standard output ends quietly (exit 0, nothing on stderr from
+/// the write) when its reader has gone.
+#[test]
+fn a_closed_pipe_ends_the_output_quietly() {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("run");
+    let size = d.path().join("size");
+    let out = out.to_str().unwrap();
+    let size = size.to_str().unwrap();
+    let commands: &[&[&str]] = &[
+        &["run", "--run", "204", "--out", out],
+        &["sim", "--run", "204"],
+        &["sim", "--run", "204", "--summary"],
+        &["film", "--run", "204"],
+        &[
+            "compare",
+            "--run",
+            "302",
+            "--against",
+            "101",
+            "--span",
+            "0.1",
+        ],
+        &[
+            "size", "--run", "204", "--rates", "400", "--trials", "1", "--out", size,
+        ],
+    ];
+    for args in commands {
+        let run = hil().run_with_stdout_closed(*args, LIMIT);
+        run.succeeds();
+        for bad in ["panicked", "Broken pipe", "error:"] {
+            assert!(!run.stderr().contains(bad), "{args:?}: {}", run.stderr());
+        }
     }
 }

@@ -103,9 +103,54 @@ impl Cli {
         I: IntoIterator<Item = S>,
         S: AsRef<OsStr>,
     {
+        self.run_limited(args, limit, false)
+    }
+
+    /// As [`Cli::run_within`], with standard output a pipe whose reader has gone before the
+    /// binary writes (`… | head -0`): the binary must end quietly, not panic.
+    pub fn run_with_stdout_closed<I, S>(&self, args: I, limit: Duration) -> Run
+    where
+        I: IntoIterator<Item = S>,
+        S: AsRef<OsStr>,
+    {
+        self.run_limited(args, limit, true)
+    }
+
+    /// Run each row of `table` (arguments, exit code, a fragment of stderr) within `limit`:
+    /// it must exit with the code, say the fragment and not panic. An argument `OUT` becomes
+    /// a path of its own (not yet created) in the folder `dir`, for the row's output.
+    pub fn refuses_all(&self, table: &[(&[&str], i32, &str)], dir: &Path, limit: Duration) {
+        for (k, (args, code, says)) in table.iter().enumerate() {
+            let out = dir.join(format!("out{k}"));
+            let args: Vec<OsString> = args
+                .iter()
+                .map(|a| {
+                    if *a == "OUT" {
+                        out.clone().into_os_string()
+                    } else {
+                        OsString::from(a)
+                    }
+                })
+                .collect();
+            let run = self.run_within(&args, limit);
+            run.fails(*code).says(says);
+            if run.stderr.contains("panicked") {
+                run.fail("panicked");
+            }
+        }
+    }
+
+    fn run_limited<I, S>(&self, args: I, limit: Duration, close_stdout: bool) -> Run
+    where
+        I: IntoIterator<Item = S>,
+        S: AsRef<OsStr>,
+    {
         let mut spawned = self.spawn(args);
         let line = spawned.line.clone();
         let mut child = spawned.child.take().expect("just started");
+        if close_stdout {
+            drop(child.stdout.take());
+        }
         // read both streams while it runs, so that a full pipe cannot stall it
         let drain = |r: Option<Box<dyn Read + Send>>| {
             std::thread::spawn(move || {

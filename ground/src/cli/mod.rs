@@ -45,6 +45,20 @@ impl Failure {
     }
 }
 
+/// Write `bytes` to standard output. A closed pipe (`freedrop scale … | head -1`) ends the
+/// output quietly, as Unix tools do: not an error (exit 0); any other failure to write is
+/// (exit 1).
+pub fn write_stdout(bytes: &[u8]) -> Result<(), Failure> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(bytes).and_then(|()| out.flush()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
+            Err(Failure::other(format!("standard output: {e}")))
+        }
+        _ => Ok(()),
+    }
+}
+
 /// Every case error is the user's input: a missing or malformed file, an unknown run, an
 /// impossible parameter.
 impl From<CaseError> for Failure {

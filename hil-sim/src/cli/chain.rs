@@ -1,6 +1,6 @@
 //! `freedrop-hil run`: its arguments, and the calls into [`crate::run`] and
 //! [`crate::run_dir`] it makes.
-use super::{Failure, progress_bar};
+use super::{Failure, progress_bar, write_stdout};
 use crate::channel::LinkSpec;
 use crate::run::{RunConfig, RunError, Target, run_remote};
 use crate::run_dir::write_run_dir;
@@ -184,8 +184,7 @@ pub fn run_chain(a: RunArgs) -> Result<(), Failure> {
     let s = write_run_dir(&dir, &c, &cfg, &out)
         .map_err(|e| Failure::other(format!("cannot write into {}: {e}", dir.display())))?;
     let drop_s = out.sampled.counts.len() as f64 / cfg.rate_hz;
-    print!("{}", s.text(drop_s, wall, &dir));
-    Ok(())
+    write_stdout(s.text(drop_s, wall, &dir).as_bytes())
 }
 
 #[cfg(test)]

@@ -5,7 +5,7 @@ pub mod chain;
 pub mod sim;
 pub mod size;
 
-pub use freedrop_ground::cli::Failure;
+pub use freedrop_ground::cli::{Failure, write_stdout};
 
 use crate::sim::SimError;
 
@@ -29,14 +29,11 @@ pub(crate) fn progress_bar(total: u64, unit: &str, message: String) -> indicatif
     bar
 }
 
-/// Write `bytes` to `out`, else to standard output.
+/// Write `bytes` to `out`, else to standard output (a closed pipe ends it quietly).
 pub(crate) fn write_out(out: Option<&std::path::Path>, bytes: &[u8]) -> Result<(), Failure> {
-    use std::io::Write;
     match out {
         Some(p) => std::fs::write(p, bytes)
             .map_err(|e| Failure::other(format!("cannot write {}: {e}", p.display()))),
-        None => std::io::stdout()
-            .write_all(bytes)
-            .map_err(|e| Failure::other(format!("standard output: {e}"))),
+        None => write_stdout(bytes),
     }
 }

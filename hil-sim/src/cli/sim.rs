@@ -77,8 +77,7 @@ pub fn run_sim(a: SimArgs) -> Result<(), Failure> {
     let c = a.case.load()?;
     if a.summary {
         let traj = sim::run(&c, Some(1), a.duration)?;
-        print!("{}", summary::ranges(&traj).remarks(&c.run));
-        return Ok(());
+        return write_out(None, summary::ranges(&traj).remarks(&c.run).as_bytes());
     }
     let traj = sim::run(&c, a.every, a.duration)?;
     let text = truth_csv(&traj.columns, &traj.rows, Some(&traj.phases))
@@ -102,6 +101,7 @@ pub fn run_compare(a: CompareArgs) -> Result<(), Failure> {
     // Every integration step of both, so neither is undersampled.
     let ta = sim::run(&ca, Some(1), None)?;
     let tb = sim::run(&cb, Some(1), None)?;
+    let mut text = String::new();
     for span in &a.span {
         let c = crate::compare::compare(
             &ta,
@@ -109,9 +109,9 @@ pub fn run_compare(a: CompareArgs) -> Result<(), Failure> {
             *span,
             &["XFBF", "ZFBF", "PITCH", "QBBI", "UBBI", "WBBI"],
         );
-        println!("{}", c.table(&a.against, &a.run));
+        text += &format!("{}\n", c.table(&a.against, &a.run));
     }
-    Ok(())
+    write_out(None, text.as_bytes())
 }
 
 /// Run `freedrop-hil film`: the film CSV, and a line on standard error.

@@ -1,5 +1,5 @@
 //! `freedrop-hil size`: its arguments, and the calls into [`crate::size`] it makes.
-use super::{Failure, progress_bar};
+use super::{Failure, progress_bar, write_stdout};
 use crate::size::{Grade, SizeConfig, size};
 use clap::Args;
 use freedrop_ground::case::CaseArgs;
@@ -60,7 +60,7 @@ pub fn run_size(a: SizeArgs) -> Result<(), Failure> {
         .unwrap_or_else(|| PathBuf::from(format!("out/size-{}", c.run)));
     s.write(&dir, &cfg.grades)
         .map_err(|e| Failure::other(format!("cannot write into {}: {e}", dir.display())))?;
-    print!("{}", s.markdown());
+    write_stdout(s.markdown().as_bytes())?;
     eprintln!(
         "wrote sizing.md, sizing.csv, error-vs-rate.svg and .png into {}",
         dir.display()
