@@ -1,6 +1,7 @@
 //! The link budget: bytes on the wire per sample set for a simulated drop, with the firmware's
 //! own sampling core linked in-process — the simulator's truth at each sample instant, read
 //! through the sensor models, packed and framed exactly as the board does it.
+use crate::limits::check_values;
 use crate::sensors::{ChannelModel, Input, rng};
 use crate::sim::{SimError, Simulation};
 use freedrop_firmware::config::Config;
@@ -98,7 +99,10 @@ pub fn sample_drop(
     let k = (interval / case.simulation.dt).ceil().max(1.0);
     sim.dt = interval / k;
     let steps_per_sample = k as u64;
-    let n = (case.simulation.duration * rate_hz).floor() as u64;
+    let sets = (case.simulation.duration * rate_hz).floor();
+    // each set: a truth row, nine true values and nine counts
+    check_values("the sample sets", sets, sim.columns().len() + 18).map_err(SimError::TooLarge)?;
+    let n = sets as u64;
     let mut models: Vec<ChannelModel> = layout
         .iter()
         .map(|c| {

@@ -17,6 +17,7 @@
 //! - [`run`]: the whole chain — simulator, sensors, firmware, link, ground — against the truth.
 //! - [`run_dir`]: a chain run's directory (truth.csv, capture.bin, decoded files, summary.json)
 //!   and its printed summary; [`truth`]: the truth as CSV.
+//! - [`limits`]: the bounds on a command's values and work, checked before it starts.
 //! - [`cli`]: each `freedrop-hil` subcommand's arguments and the library calls it makes.
 //!
 //! The `freedrop-hil` binary is a thin command line over it.
@@ -31,6 +32,7 @@ pub mod compare;
 pub mod eom;
 pub mod film;
 pub mod geometry;
+pub mod limits;
 pub mod remote;
 pub mod run;
 pub mod run_dir;

@@ -4,7 +4,8 @@
 //! produces the output rows the report's plots are made of.
 use crate::aero::{Aerodynamics, Crossflow, NoAero, Table, TableError};
 use crate::eom::{EjectorModel, Loads, Phase, PivotModel, State, StoreModel};
-use freedrop_ground::case::{AeroModel, Case, CaseError};
+use crate::limits::check_values;
+use freedrop_ground::case::{AeroModel, Case, CaseError, MAX_STEPS};
 use freedrop_ground::reduce::rigid_body;
 use freedrop_shared::axes::{
     YawPitchRoll, euler_parameters_from_trn, pyr_from_trn, trn_from_euler_parameters, trn_from_ypr,
@@ -24,6 +25,9 @@ pub enum SimError {
     /// The aerodynamic database.
     #[error(transparent)]
     Table(#[from] TableError),
+    /// More work than the limits allow ([`crate::limits`]).
+    #[error("{0}")]
+    TooLarge(String),
     /// Something the case leaves out that the simulation needs.
     #[error("case {run}: {message}")]
     Incomplete {
@@ -509,8 +513,17 @@ pub fn run(case: &Case, every: Option<u64>, duration: Option<f64>) -> Result<Tra
         })
         .max(1);
     let duration = duration.unwrap_or(case.simulation.duration);
-    let n = (duration / sim.dt + 1e-9).floor() as u64;
+    let steps = (duration / sim.dt + 1e-9).floor();
+    if !steps.is_finite() || steps > MAX_STEPS {
+        return Err(SimError::TooLarge(format!(
+            "{duration} s in steps of {} s: {steps:.3e} integration steps, above the limit of {MAX_STEPS:.0}",
+            sim.dt
+        )));
+    }
+    let n = steps as u64;
     let columns = sim.columns();
+    check_values("the trajectory", (n / every + 1) as f64, columns.len())
+        .map_err(SimError::TooLarge)?;
     let mut rows = vec![];
     let mut phases = vec![];
     for i in 0..=n {

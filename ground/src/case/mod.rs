@@ -73,6 +73,14 @@ pub struct Case {
     pub scale: Option<ModelScale>,
 }
 
+/// The shortest integration step DT a case takes, s.
+pub const MIN_DT: f64 = 1e-7;
+/// The longest integration step DT a case takes, s.
+pub const MAX_DT: f64 = 1.0;
+/// The most integration steps one simulation takes (DURATION / DT, or `freedrop-hil sim
+/// --duration` / DT): 10,000,000.
+pub const MAX_STEPS: f64 = 1e7;
+
 /// Integration and output steps and duration, at the case's own scale.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, rename_all = "UPPERCASE")]
@@ -179,6 +187,19 @@ impl Case {
     /// Cross-field checks that the field parsers cannot make.
     pub fn validate(&self) -> Result<(), String> {
         let sim = &self.simulation;
+        if !(MIN_DT..=MAX_DT).contains(&sim.dt) {
+            return Err(format!(
+                "simulation: DT ({:e} s) must be from {MIN_DT:e} s to {MAX_DT} s",
+                sim.dt
+            ));
+        }
+        let steps = sim.duration / sim.dt;
+        if !steps.is_finite() || steps > MAX_STEPS {
+            return Err(format!(
+                "simulation: DURATION / DT ({} s / {} s) is {steps:.3e} integration steps, above the limit of {MAX_STEPS:.0}",
+                sim.duration, sim.dt
+            ));
+        }
         let ratio = sim.dtout / sim.dt;
         if ratio < 1.0 - 1e-9 || (ratio - ratio.round()).abs() > 1e-6 * ratio {
             return Err(format!(
@@ -260,6 +281,29 @@ mod tests {
             .replace("XCG = 14.458", "XCG = \"173.496 in\"");
         let c = Case::from_toml(&text, Path::new("x.toml")).unwrap();
         assert_relative_eq!(c.store.xcg, 14.458, epsilon = 1e-12);
+    }
+
+    /// DT within its range and DURATION / DT within MAX_STEPS (DT = 1e-12 ran without end).
+    #[test]
+    fn steps_are_bounded() {
+        let mut c = builtin("101").unwrap();
+        assert!(c.validate().is_ok());
+        c.simulation.dt = 1e-12;
+        c.simulation.dtout = 1e-12;
+        assert_eq!(
+            c.validate().unwrap_err(),
+            "simulation: DT (1e-12 s) must be from 1e-7 s to 1 s"
+        );
+        c.simulation.dt = 1e-6;
+        c.simulation.dtout = 1e-6;
+        c.simulation.duration = 100.0;
+        let e = c.validate().unwrap_err();
+        assert!(
+            e.contains("1.000e8 integration steps, above the limit of 10000000"),
+            "{e}"
+        );
+        c.simulation.duration = 10.0;
+        assert!(c.validate().is_ok());
     }
 
     fn err_of(text: &str) -> String {

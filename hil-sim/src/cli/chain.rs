@@ -2,6 +2,7 @@
 //! [`crate::run_dir`] it makes.
 use super::{Failure, progress_bar, write_stdout};
 use crate::channel::LinkSpec;
+use crate::limits::{MAX_BAUD, MIN_BAUD, parse_rate};
 use crate::run::{RunConfig, RunError, Target, run_remote};
 use crate::run_dir::write_run_dir;
 use clap::Args;
@@ -75,8 +76,8 @@ pub struct RunArgs {
     /// The QEMU build's ELF (default: $FREEDROP_QEMU_ELF, else firmware/qemu's release build).
     #[arg(long, value_name = "ELF")]
     pub elf: Option<PathBuf>,
-    /// Sample sets per second.
-    #[arg(long, default_value = "2000", value_parser = parse_positive)]
+    /// Sample sets per second (greater than 0, at most 100000).
+    #[arg(long, default_value = "2000", value_parser = parse_rate)]
     pub rate: f64,
     /// Block encoding.
     #[arg(long, value_enum, default_value = "compressed")]
@@ -84,8 +85,8 @@ pub struct RunArgs {
     /// Sample sets per block.
     #[arg(long, default_value = "64", value_parser = clap::value_parser!(u16).range(1..=128))]
     pub block: u16,
-    /// Link baud rate.
-    #[arg(long, default_value = "921600")]
+    /// Link baud rate (9600 to 12000000).
+    #[arg(long, default_value = "921600", value_parser = clap::value_parser!(u32).range(i64::from(MIN_BAUD)..=i64::from(MAX_BAUD)))]
     pub baud: u32,
     /// Link bit error rate.
     #[arg(long, default_value = "0")]

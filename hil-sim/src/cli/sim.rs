@@ -2,6 +2,7 @@
 //! [`crate::sim`], [`crate::compare`] and [`crate::film`] they make.
 use super::{Failure, write_out};
 use crate::film::{ReadingErrors, film, film_csv};
+use crate::limits::parse_fps;
 use crate::sim;
 use crate::summary;
 use crate::truth::truth_csv;
@@ -24,7 +25,8 @@ pub struct SimArgs {
     /// Write a row every N integration steps (default: the case's output step).
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
     pub every: Option<u64>,
-    /// Simulated time, s at the case's scale (default: the case's DURATION).
+    /// Simulated time, s at the case's scale (default: the case's DURATION; at most 10000000
+    /// integration steps of the case's DT).
     #[arg(long, value_parser = parse_positive)]
     pub duration: Option<f64>,
     /// Output CSV (default: standard output).
@@ -55,8 +57,8 @@ pub struct FilmArgs {
     /// The case filmed.
     #[command(flatten)]
     pub case: CaseArgs,
-    /// Frames per second (the report's cameras: 400).
-    #[arg(long, default_value = "400", value_parser = parse_positive)]
+    /// Frames per second (the report's cameras: 400; greater than 0, at most 100000).
+    #[arg(long, default_value = "400", value_parser = parse_fps)]
     pub fps: f64,
     /// Reading error of each position, one operator, standard deviation, ft.
     #[arg(long, default_value = "0", value_parser = parse_non_negative, value_name = "FT")]

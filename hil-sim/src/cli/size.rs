@@ -1,9 +1,9 @@
 //! `freedrop-hil size`: its arguments, and the calls into [`crate::size`] it makes.
 use super::{Failure, progress_bar, write_stdout};
+use crate::limits::{MAX_TRIALS, parse_rate};
 use crate::size::{Grade, SizeConfig, size};
 use clap::Args;
 use freedrop_ground::case::CaseArgs;
-use freedrop_ground::case::quantity::parse_positive;
 use std::path::PathBuf;
 
 /// `freedrop-hil size`'s arguments.
@@ -13,15 +13,15 @@ pub struct SizeArgs {
     /// The case sized.
     #[command(flatten)]
     pub case: CaseArgs,
-    /// Sample rates, sets/s.
-    #[arg(long, value_delimiter = ',', default_value = "400,1000,2000,5000,10000", value_parser = parse_positive)]
+    /// Sample rates, sets/s (each greater than 0, at most 100000).
+    #[arg(long, value_delimiter = ',', default_value = "400,1000,2000,5000,10000", value_parser = parse_rate)]
     pub rates: Vec<f64>,
     /// A sensor grade: TOML with [[MODEL]] tables as a case's [[sensors.MODEL]] (repeatable;
     /// the grade is named after the file). Default: the case's own sensors (the presets).
     #[arg(long, value_name = "FILE.toml")]
     pub sensors: Vec<PathBuf>,
-    /// Monte Carlo trials per rate and grade.
-    #[arg(long, default_value = "8", value_parser = clap::value_parser!(u32).range(1..))]
+    /// Monte Carlo trials per rate and grade (1 to 10000).
+    #[arg(long, default_value = "8", value_parser = clap::value_parser!(u32).range(1..=i64::from(MAX_TRIALS)))]
     pub trials: u32,
     /// Seed of the first trial.
     #[arg(long, default_value = "1")]
