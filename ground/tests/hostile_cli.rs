@@ -11,59 +11,32 @@ fn freedrop() -> Cli {
     Cli::new(env!("CARGO_BIN_EXE_freedrop")).in_workspace()
 }
 
-/// (arguments, exit code, a fragment of the message on stderr). `OUT` is replaced by a path in
-/// a fresh temporary folder.
-const HOSTILE: &[(&[&str], i32, &str)] = &[
+/// (command line, exit code, a fragment of the message on stderr); `OUT` becomes a path in a
+/// fresh temporary folder.
+const HOSTILE: &[(&str, i32, &str)] = &[
     // item 2: a span of time too large for a Duration (used to panic)
     (
-        &[
-            "listen",
-            "--port",
-            "/dev/ptmx",
-            "--capture",
-            "OUT",
-            "--duration",
-            "1e300",
-        ],
+        "listen --port /dev/ptmx --capture OUT --duration 1e300",
         2,
         "at most 604800 (one week)",
     ),
     (
-        &[
-            "listen",
-            "--port",
-            "/dev/ptmx",
-            "--capture",
-            "OUT",
-            "--duration",
-            "1e20",
-        ],
+        "listen --port /dev/ptmx --capture OUT --duration 1e20",
         2,
         "at most 604800 (one week)",
     ),
     (
-        &[
-            "listen",
-            "--port",
-            "/dev/ptmx",
-            "--capture",
-            "OUT",
-            "--duration",
-            "NaN",
-        ],
+        "listen --port /dev/ptmx --capture OUT --duration NaN",
         2,
         "at most 604800 (one week)",
     ),
     (
-        &[
-            "listen",
-            "--port",
-            "/dev/ptmx",
-            "--capture",
-            "OUT",
-            "--status",
-            "1e300",
-        ],
+        "listen --port /dev/ptmx --capture OUT --duration 0",
+        2,
+        "at most 604800 (one week)",
+    ),
+    (
+        "listen --port /dev/ptmx --capture OUT --status 1e300",
         2,
         "from 0 to 604800 (one week)",
     ),
@@ -78,25 +51,14 @@ fn hostile_inputs_are_refused() {
 /// Item 3: a closed pipe ends the output quietly (exit 0, no panic), as Unix tools do.
 #[test]
 fn a_closed_pipe_ends_the_output_quietly() {
-    let commands: &[&[&str]] = &[
+    let d = tempfile::tempdir().unwrap();
+    freedrop().ends_quietly_on_a_closed_pipe(
         &[
-            "scale",
-            "--run",
-            "101",
-            "--law",
-            "heavy",
-            "--lambda",
-            "1/15",
-            "--q-ratio",
-            "0.3",
+            "scale --run 101 --law heavy --lambda 1/15 --q-ratio 0.3",
+            "scale --run 101 --law heavy --lambda 1/15 --q-ratio 0.3 --format csv",
+            "scale --check-table1",
         ],
-        &["scale", "--check-table1"],
-    ];
-    for args in commands {
-        let run = freedrop().run_with_stdout_closed(*args, LIMIT);
-        run.succeeds();
-        for bad in ["panicked", "Broken pipe", "error:"] {
-            assert!(!run.stderr().contains(bad), "{args:?}: {}", run.stderr());
-        }
-    }
+        d.path(),
+        LIMIT,
+    );
 }

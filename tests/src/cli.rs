@@ -116,26 +116,31 @@ impl Cli {
         self.run_limited(args, limit, true)
     }
 
-    /// Run each row of `table` (arguments, exit code, a fragment of stderr) within `limit`:
-    /// it must exit with the code, say the fragment and not panic. An argument `OUT` becomes
-    /// a path of its own (not yet created) in the folder `dir`, for the row's output.
-    pub fn refuses_all(&self, table: &[(&[&str], i32, &str)], dir: &Path, limit: Duration) {
-        for (k, (args, code, says)) in table.iter().enumerate() {
-            let out = dir.join(format!("out{k}"));
-            let args: Vec<OsString> = args
-                .iter()
-                .map(|a| {
-                    if *a == "OUT" {
-                        out.clone().into_os_string()
-                    } else {
-                        OsString::from(a)
-                    }
-                })
-                .collect();
-            let run = self.run_within(&args, limit);
+    /// Run each row of `table` (a command line, split at white space; the exit code; a
+    /// fragment of stderr) within `limit`: it must exit with the code, say the fragment and
+    /// not panic. An argument `OUT` becomes a path of its own (not yet created) in `dir`.
+    pub fn refuses_all(&self, table: &[(&str, i32, &str)], dir: &Path, limit: Duration) {
+        for (k, (line, code, says)) in table.iter().enumerate() {
+            let run = self.run_within(args_of(line, &dir.join(format!("out{k}"))), limit);
             run.fails(*code).says(says);
             if run.stderr.contains("panicked") {
                 run.fail("panicked");
+            }
+        }
+    }
+
+    /// Run each command line of `commands` (as in [`Cli::refuses_all`]) with its standard
+    /// output closed early ([`Cli::run_with_stdout_closed`]): each must succeed with nothing
+    /// on stderr about the write (no panic, no broken pipe, no error).
+    pub fn ends_quietly_on_a_closed_pipe(&self, commands: &[&str], dir: &Path, limit: Duration) {
+        for (k, line) in commands.iter().enumerate() {
+            let run =
+                self.run_with_stdout_closed(args_of(line, &dir.join(format!("out{k}"))), limit);
+            run.succeeds();
+            for bad in ["panicked", "Broken pipe", "error:"] {
+                if run.stderr.contains(bad) {
+                    run.fail(&format!("said `{bad}`"));
+                }
             }
         }
     }
@@ -229,6 +234,19 @@ impl Cli {
             .collect::<Vec<_>>()
             .join(" ")
     }
+}
+
+/// A command line split at white space, `OUT` replaced by `out`.
+fn args_of(line: &str, out: &Path) -> Vec<OsString> {
+    line.split_whitespace()
+        .map(|a| {
+            if a == "OUT" {
+                out.as_os_str().to_owned()
+            } else {
+                OsString::from(a)
+            }
+        })
+        .collect()
 }
 
 fn collect<I, S>(args: I) -> Vec<OsString>

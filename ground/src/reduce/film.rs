@@ -14,7 +14,7 @@
 //! 6. pivot release from the motion ([`super::release`]): the pivot point leaving its socket.
 use super::body::{ejector, for_reduction};
 use super::frame::{FrameState, reduce_frames};
-use super::{MIN_FRAMES, Options, ReduceError, Reduced, check_length, release};
+use super::{MIN_FRAMES, Options, ReduceError, Reduced, check_length, check_lengths, release};
 use crate::akima::Akima;
 use crate::case::Case;
 use crate::columns::{Cells, position, read_columns};
@@ -119,6 +119,7 @@ pub fn reduce_film(case: &Case, film: &Film, opt: &Options) -> Result<Reduced, R
     let t = &film.time;
     let n = t.len();
     check_length("frames", n, MIN_FRAMES)?;
+    check_lengths(n, film.r.iter().chain(&film.angles))?;
     let mut r = film.r.clone();
     let mut ang = film.angles.clone();
     let mut spikes = [0usize; 6];

@@ -15,7 +15,7 @@ use super::kinematics::Kinematics;
 use super::record::InstrumentRecord;
 use super::row::col;
 use super::strapdown::strapdown;
-use super::{MIN_SAMPLES, ReduceError, Reduced, check_length, gyro_free, release};
+use super::{MIN_SAMPLES, ReduceError, Reduced, check_length, check_lengths, gyro_free, release};
 use crate::case::Case;
 use crate::savitzky_golay::{Window, savitzky_golay};
 use freedrop_shared::axes::{YawPitchRoll, euler_parameters_from_ypr, trn_from_euler_parameters};
@@ -90,6 +90,14 @@ pub fn reduce_telemetry(
     let t = &tel.time;
     let n = t.len();
     check_length("samples", n, MIN_SAMPLES)?;
+    check_lengths(
+        n,
+        tel.rates
+            .iter()
+            .chain(tel.ga_cg.iter().flatten())
+            .chain(tel.ga_nose.iter().flatten())
+            .chain(tel.gyro_free.iter().flatten()),
+    )?;
     let r_nose = Vector3::new(case.store.xcg, 0.0, -case.store.zcg);
     let gyro_free_points = match &tel.gyro_free {
         None => None,

@@ -83,6 +83,16 @@ pub const MIN_SAMPLES: usize = 20;
 /// The fewest film frames the film path reduces.
 pub const MIN_FRAMES: usize = 5;
 
+/// Refuse a record whose channels hold fewer values than its `n` times.
+pub(crate) fn check_lengths<'a>(
+    n: usize,
+    channels: impl IntoIterator<Item = &'a Vec<f64>>,
+) -> Result<(), ReduceError> {
+    channels
+        .into_iter()
+        .try_for_each(|c| check_length("values in a channel", c.len(), n))
+}
+
 /// Refuse a record of `n` `what` shorter than `min`.
 pub(crate) fn check_length(what: &'static str, n: usize, min: usize) -> Result<(), ReduceError> {
     if n < min {
