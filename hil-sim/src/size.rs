@@ -9,7 +9,7 @@ use crate::sim::{self, SimError};
 use crate::summary::{Ranges, ranges};
 use freedrop_ground::case::{Case, SensorModel};
 use freedrop_ground::reduce::{
-    COLUMNS, InstrumentOptions, InstrumentRecord, Phase, Reduced, reduce_telemetry,
+    COLUMNS, InstrumentOptions, InstrumentRecord, MIN_SAMPLES, Phase, Reduced, reduce_telemetry,
 };
 use rayon::prelude::*;
 use serde::Serialize;
@@ -199,6 +199,22 @@ pub fn trial(case: &Case, grade: &Grade, rate: f64, seed: u64) -> Result<[f64; 3
 
 /// The study: ranges, then every rate × grade × trial in parallel; `tick()` after each trial.
 pub fn size(case: &Case, cfg: &SizeConfig, tick: &(dyn Fn() + Sync)) -> Result<Sizing, SimError> {
+    // each rate must give the reduction enough sets over the drop (before any trial runs)
+    let duration = case.simulation.duration;
+    if let Some(rate) = cfg
+        .rates
+        .iter()
+        .find(|&&r| ((duration * r).floor() as usize) < MIN_SAMPLES)
+    {
+        return Err(SimError::Incomplete {
+            run: case.run.clone(),
+            message: format!(
+                "{rate} sets/s gives {} samples over the {duration:.3} s drop: the reduction needs at least {MIN_SAMPLES} (a rate of at least {:.0} sets/s)",
+                (duration * rate).floor(),
+                (MIN_SAMPLES as f64 / duration).ceil()
+            ),
+        });
+    }
     let traj = sim::run(case, Some(1), None)?;
     let ranges = ranges(&traj);
     let jobs: Vec<(usize, usize, u32)> = (0..cfg.rates.len())

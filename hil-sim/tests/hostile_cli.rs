@@ -18,17 +18,17 @@ const HOSTILE: &[(&str, i32, &str)] = &[
     (
         "size --run 204 --rates 2 --trials 1 --out OUT",
         2,
-        "0 samples: the reduction needs at least 20",
+        "2 sets/s gives 0 samples over the 0.258 s drop: the reduction needs at least 20 (a rate of at least 78 sets/s)",
     ),
     (
         "size --run 204 --rates 1 --trials 1 --out OUT",
         2,
-        "0 samples: the reduction needs at least 20",
+        "0 samples over the 0.258 s drop: the reduction needs at least 20",
     ),
     (
-        "size --run 204 --rates 50 --trials 1 --out OUT",
+        "size --run 204 --rates 400,50 --trials 1 --out OUT",
         2,
-        "12 samples: the reduction needs at least 20",
+        "12 samples over the 0.258 s drop: the reduction needs at least 20",
     ),
     // item 4: a simulated time beyond the integration steps' limit, and beyond the values'
     (

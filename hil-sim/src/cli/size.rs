@@ -13,7 +13,8 @@ pub struct SizeArgs {
     /// The case sized.
     #[command(flatten)]
     pub case: CaseArgs,
-    /// Sample rates, sets/s (each greater than 0, at most 100000).
+    /// Sample rates, sets/s (each at most 100000, and enough for the 20 sets the reduction
+    /// needs over the drop).
     #[arg(long, value_delimiter = ',', default_value = "400,1000,2000,5000,10000", value_parser = parse_rate)]
     pub rates: Vec<f64>,
     /// A sensor grade: TOML with [[MODEL]] tables as a case's [[sensors.MODEL]] (repeatable;
