@@ -11,9 +11,10 @@
 //! freedrop.run(["scale", "--run", "999"]).fails(2).says("no built-in run 999").one_message();
 //! ```
 use std::ffi::{OsStr, OsString};
-use std::io::Write;
+use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 use std::process::{Child, ChildStdout, Command, ExitStatus, Output, Stdio};
+use std::time::{Duration, Instant};
 
 /// A binary, and the folder it runs in (the test's own by default).
 #[derive(Clone, Debug)]
@@ -95,6 +96,111 @@ impl Cli {
         Run::new(line, output)
     }
 
+    /// Run to the end with no input, killed (and the test failed) if it has not ended within
+    /// `limit`: for inputs that must be refused quickly instead of running without end.
+    pub fn run_within<I, S>(&self, args: I, limit: Duration) -> Run
+    where
+        I: IntoIterator<Item = S>,
+        S: AsRef<OsStr>,
+    {
+        self.run_limited(args, limit, false)
+    }
+
+    /// As [`Cli::run_within`], with standard output a pipe whose reader has gone before the
+    /// binary writes (`… | head -0`): the binary must end quietly, not panic.
+    pub fn run_with_stdout_closed<I, S>(&self, args: I, limit: Duration) -> Run
+    where
+        I: IntoIterator<Item = S>,
+        S: AsRef<OsStr>,
+    {
+        self.run_limited(args, limit, true)
+    }
+
+    /// Run each row of `table` (a command line, split at white space; the exit code; a
+    /// fragment of stderr) within `limit`: it must exit with the code, say the fragment and
+    /// not panic. An argument `OUT` becomes a path of its own (not yet created) in `dir`.
+    pub fn refuses_all(&self, table: &[(&str, i32, &str)], dir: &Path, limit: Duration) {
+        for (k, (line, code, says)) in table.iter().enumerate() {
+            let run = self.run_within(args_of(line, &dir.join(format!("out{k}"))), limit);
+            run.fails(*code).says(says);
+            if run.stderr.contains("panicked") {
+                run.fail("panicked");
+            }
+        }
+    }
+
+    /// Run each command line of `commands` (as in [`Cli::refuses_all`]) with its standard
+    /// output closed early ([`Cli::run_with_stdout_closed`]): each must succeed with nothing
+    /// on stderr about the write (no panic, no broken pipe, no error).
+    pub fn ends_quietly_on_a_closed_pipe(&self, commands: &[&str], dir: &Path, limit: Duration) {
+        for (k, line) in commands.iter().enumerate() {
+            let run =
+                self.run_with_stdout_closed(args_of(line, &dir.join(format!("out{k}"))), limit);
+            run.succeeds();
+            for bad in ["panicked", "Broken pipe", "error:"] {
+                if run.stderr.contains(bad) {
+                    run.fail(&format!("said `{bad}`"));
+                }
+            }
+        }
+    }
+
+    fn run_limited<I, S>(&self, args: I, limit: Duration, close_stdout: bool) -> Run
+    where
+        I: IntoIterator<Item = S>,
+        S: AsRef<OsStr>,
+    {
+        let mut spawned = self.spawn(args);
+        let line = spawned.line.clone();
+        let mut child = spawned.child.take().expect("just started");
+        if close_stdout {
+            drop(child.stdout.take());
+        }
+        // read both streams while it runs, so that a full pipe cannot stall it
+        let drain = |r: Option<Box<dyn Read + Send>>| {
+            std::thread::spawn(move || {
+                let mut buf = Vec::new();
+                if let Some(mut r) = r {
+                    let _ = r.read_to_end(&mut buf);
+                }
+                buf
+            })
+        };
+        let out = drain(
+            child
+                .stdout
+                .take()
+                .map(|r| Box::new(r) as Box<dyn Read + Send>),
+        );
+        let err = drain(
+            child
+                .stderr
+                .take()
+                .map(|r| Box::new(r) as Box<dyn Read + Send>),
+        );
+        let started = Instant::now();
+        let status = loop {
+            match child.try_wait() {
+                Ok(Some(status)) => break status,
+                Ok(None) if started.elapsed() < limit => {
+                    std::thread::sleep(Duration::from_millis(20));
+                }
+                Ok(None) => {
+                    let _ = child.kill();
+                    let _ = child.wait();
+                    panic!("`{line}` did not end within {limit:?}");
+                }
+                Err(e) => panic!("`{line}`: {e}"),
+            }
+        };
+        let output = Output {
+            status,
+            stdout: out.join().unwrap_or_default(),
+            stderr: err.join().unwrap_or_default(),
+        };
+        Run::new(line, output)
+    }
+
     /// Start it with stdout and stderr piped (read when it is waited for); it is killed if
     /// the test ends before [`Spawned::wait`].
     pub fn spawn<I, S>(&self, args: I) -> Spawned
@@ -128,6 +234,19 @@ impl Cli {
             .collect::<Vec<_>>()
             .join(" ")
     }
+}
+
+/// A command line split at white space, `OUT` replaced by `out`.
+fn args_of(line: &str, out: &Path) -> Vec<OsString> {
+    line.split_whitespace()
+        .map(|a| {
+            if a == "OUT" {
+                out.as_os_str().to_owned()
+            } else {
+                OsString::from(a)
+            }
+        })
+        .collect()
 }
 
 fn collect<I, S>(args: I) -> Vec<OsString>

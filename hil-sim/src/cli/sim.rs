@@ -2,6 +2,7 @@
 //! [`crate::sim`], [`crate::compare`] and [`crate::film`] they make.
 use super::{Failure, write_out};
 use crate::film::{ReadingErrors, film, film_csv};
+use crate::limits::parse_fps;
 use crate::sim;
 use crate::summary;
 use crate::truth::truth_csv;
@@ -24,7 +25,8 @@ pub struct SimArgs {
     /// Write a row every N integration steps (default: the case's output step).
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
     pub every: Option<u64>,
-    /// Simulated time, s at the case's scale (default: the case's DURATION).
+    /// Simulated time, s at the case's scale (default: the case's DURATION; at most 10000000
+    /// integration steps of the case's DT).
     #[arg(long, value_parser = parse_positive)]
     pub duration: Option<f64>,
     /// Output CSV (default: standard output).
@@ -55,8 +57,8 @@ pub struct FilmArgs {
     /// The case filmed.
     #[command(flatten)]
     pub case: CaseArgs,
-    /// Frames per second (the report's cameras: 400).
-    #[arg(long, default_value = "400", value_parser = parse_positive)]
+    /// Frames per second (the report's cameras: 400; greater than 0, at most 100000).
+    #[arg(long, default_value = "400", value_parser = parse_fps)]
     pub fps: f64,
     /// Reading error of each position, one operator, standard deviation, ft.
     #[arg(long, default_value = "0", value_parser = parse_non_negative, value_name = "FT")]
@@ -77,8 +79,7 @@ pub fn run_sim(a: SimArgs) -> Result<(), Failure> {
     let c = a.case.load()?;
     if a.summary {
         let traj = sim::run(&c, Some(1), a.duration)?;
-        print!("{}", summary::ranges(&traj).remarks(&c.run));
-        return Ok(());
+        return write_out(None, summary::ranges(&traj).remarks(&c.run).as_bytes());
     }
     let traj = sim::run(&c, a.every, a.duration)?;
     let text = truth_csv(&traj.columns, &traj.rows, Some(&traj.phases))
@@ -102,6 +103,7 @@ pub fn run_compare(a: CompareArgs) -> Result<(), Failure> {
     // Every integration step of both, so neither is undersampled.
     let ta = sim::run(&ca, Some(1), None)?;
     let tb = sim::run(&cb, Some(1), None)?;
+    let mut text = String::new();
     for span in &a.span {
         let c = crate::compare::compare(
             &ta,
@@ -109,9 +111,9 @@ pub fn run_compare(a: CompareArgs) -> Result<(), Failure> {
             *span,
             &["XFBF", "ZFBF", "PITCH", "QBBI", "UBBI", "WBBI"],
         );
-        println!("{}", c.table(&a.against, &a.run));
+        text += &format!("{}\n", c.table(&a.against, &a.run));
     }
-    Ok(())
+    write_out(None, text.as_bytes())
 }
 
 /// Run `freedrop-hil film`: the film CSV, and a line on standard error.
