@@ -311,11 +311,11 @@ fn impossible_arguments_exit_2_with_one_message() {
     );
     fails_with_2(
         &[&base[..], &["--lambda", "1/15", "--q-ratio", "0"]].concat(),
-        "greater than 0",
+        "from 0.01 to 100",
     );
     fails_with_2(
         &[&base[..], &["--lambda", "1/15", "--t-ratio", "-1"]].concat(),
-        "greater than 0",
+        "from 0.1 to 10",
     );
     fails_with_2(
         &[

@@ -117,6 +117,20 @@ impl Cli {
         }
     }
 
+    /// Run each row of a table of refusals — (command line split at spaces, where `{dir}`
+    /// stands for `dir`; the exit code; a fragment of stderr) — and assert each.
+    #[track_caller]
+    pub fn refuses_all(&self, dir: &Path, rows: &[(&str, i32, &str)]) {
+        let d = dir.to_string_lossy();
+        for (line, code, says) in rows {
+            let args: Vec<String> = line
+                .split_whitespace()
+                .map(|a| a.replace("{dir}", &d))
+                .collect();
+            self.run(&args).fails(*code).says(says);
+        }
+    }
+
     fn line(&self, args: &[OsString]) -> String {
         let name = Path::new(&self.bin)
             .file_name()

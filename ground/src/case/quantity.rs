@@ -183,6 +183,11 @@ pub fn parse_non_negative(s: &str) -> Result<f64, String> {
     parse_bounded(s, |x| x >= 0.0, "≥ 0")
 }
 
+/// Parse a finite number in `lo..=hi` (a command-line value with a documented range).
+pub fn parse_in_range(s: &str, lo: f64, hi: f64) -> Result<f64, String> {
+    parse_bounded(s, |x| (lo..=hi).contains(&x), &format!("from {lo} to {hi}"))
+}
+
 fn parse_bounded(s: &str, ok: impl Fn(f64) -> bool, bound: &str) -> Result<f64, String> {
     let x: f64 = s
         .trim()
@@ -308,6 +313,12 @@ mod tests {
         );
         assert_eq!(parse_non_negative("x"), Err("`x` is not a number".into()));
         assert!(parse_positive("inf").is_err());
+        assert_eq!(parse_in_range("2", 1.0, 3.0), Ok(2.0));
+        assert_eq!(
+            parse_in_range("NaN", 1.0, 3.0),
+            Err("`NaN` must be a finite number from 1 to 3".into())
+        );
+        assert!(parse_in_range("3.5", 1.0, 3.0).is_err());
     }
 
     #[test]

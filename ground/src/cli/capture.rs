@@ -1,6 +1,7 @@
 //! `freedrop decode` and `freedrop listen`: their arguments, and the calls into
 //! [`crate::decode`] and [`crate::listen`] they make.
 use super::Failure;
+use super::values;
 use crate::case::quantity::parse_positive;
 use crate::decode::{DecodeError, decode_to_dir, summary, truncated};
 use crate::listen::{ListenConfig, ListenError, listen, write_summary};
@@ -26,8 +27,8 @@ pub struct ListenArgs {
     /// Serial port (e.g. /dev/ttyUSB0).
     #[arg(long)]
     pub port: String,
-    /// Baud rate.
-    #[arg(long, default_value = "921600")]
+    /// Baud rate, 300 to 12000000.
+    #[arg(long, default_value = "921600", value_parser = clap::value_parser!(u32).range(values::BAUD))]
     pub baud: u32,
     /// Capture file; bytes are appended.
     #[arg(long, value_name = "FILE.bin")]
@@ -38,8 +39,8 @@ pub struct ListenArgs {
     /// Send Arm once the port is open.
     #[arg(long)]
     pub arm: bool,
-    /// Send SetRate (sample sets per second) once the port is open.
-    #[arg(long, value_name = "HZ")]
+    /// Send SetRate (sample sets per second, 1 to 100000) once the port is open.
+    #[arg(long, value_name = "HZ", value_parser = clap::value_parser!(u32).range(values::SET_RATE_HZ))]
     pub rate: Option<u32>,
     /// After the drop, ask the firmware to replay every gap (up to eight rounds).
     #[arg(long)]
@@ -51,8 +52,8 @@ pub struct ListenArgs {
     /// Stop after this many seconds.
     #[arg(long, value_parser = parse_positive)]
     pub duration: Option<f64>,
-    /// Status line every N seconds (0: none).
-    #[arg(long, default_value = "1")]
+    /// Status line every N seconds (0: none; at most 3600).
+    #[arg(long, default_value = "1", value_parser = values::status_interval, allow_hyphen_values = true)]
     pub status: f64,
 }
 

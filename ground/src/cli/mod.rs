@@ -1,10 +1,11 @@
 //! The `freedrop` command line: each subcommand's arguments (clap) and the library calls it
 //! makes — [`scale`] (`freedrop scale`, the Table 1 check), [`capture`] (`decode`, `listen`),
-//! [`reduce`] (`reduce`, `report`) — and [`Failure`], how a command fails (also the
+//! [`reduce`] (`reduce`, `report`) — the bounded values of their options ([`values`]), and [`Failure`], how a command fails (also the
 //! simulator's). Everything a command computes, formats or writes is in the domain modules.
 pub mod capture;
 pub mod reduce;
 pub mod scale;
+pub mod values;
 
 use crate::case::CaseError;
 

@@ -1,7 +1,7 @@
 //! `freedrop scale`: its arguments, and the calls into [`crate::scale`] and
 //! [`crate::case::table1`] it makes.
 use super::Failure;
-use crate::case::quantity::{parse_positive, parse_ratio};
+use super::values;
 use crate::case::{CaseArgs, table1};
 use crate::format::UnitSystem;
 use crate::scale::{self, Request, comparison_table, scale_case};
@@ -62,14 +62,15 @@ pub struct ScaleArgs {
     /// Scaling law.
     #[arg(long, value_enum)]
     pub law: Option<LawArg>,
-    /// Scale factor Λ, as a fraction (1/15) or a decimal (0.0667).
-    #[arg(long, value_parser = parse_ratio, allow_hyphen_values = true)]
+    /// Scale factor Λ, as a fraction (1/15) or a decimal (0.0667), from 1/1000 to 1 (full
+    /// scale; --inverse goes from model to full scale).
+    #[arg(long, value_parser = values::lambda, allow_hyphen_values = true)]
     pub lambda: Option<f64>,
-    /// Tunnel-to-flight dynamic-pressure ratio Q'/Q.
-    #[arg(long = "q-ratio", value_parser = parse_positive, default_value = "1", allow_hyphen_values = true)]
+    /// Tunnel-to-flight dynamic-pressure ratio Q'/Q, from 0.01 to 100.
+    #[arg(long = "q-ratio", value_parser = values::q_ratio, default_value = "1", allow_hyphen_values = true)]
     pub q_ratio: f64,
-    /// Tunnel-to-flight static-temperature ratio T'/T.
-    #[arg(long = "t-ratio", value_parser = parse_positive, default_value = "1", allow_hyphen_values = true)]
+    /// Tunnel-to-flight static-temperature ratio T'/T, from 0.1 to 10.
+    #[arg(long = "t-ratio", value_parser = values::t_ratio, default_value = "1", allow_hyphen_values = true)]
     pub t_ratio: f64,
     /// Go from model scale to full scale (by the case's own law unless --law is given).
     #[arg(long)]

@@ -90,8 +90,8 @@ pub struct RunArgs {
     /// Link bit error rate.
     #[arg(long, default_value = "0")]
     pub ber: f64,
-    /// Garbage burst at release, s (the burn-bolt arc).
-    #[arg(long, default_value = "0")]
+    /// Garbage burst at release, s (the burn-bolt arc), 0 to 10.
+    #[arg(long, default_value = "0", value_parser = freedrop_ground::cli::values::burst, allow_hyphen_values = true)]
     pub burst: f64,
     /// A link dropout START:DURATION, s (repeatable).
     #[arg(long, value_parser = dropout)]

@@ -1,0 +1,80 @@
+//! The command line's bounded values: each parser refuses a number outside the range its
+//! help states (exit 2 at parsing). The ranges are the limits of what the rest of the chain
+//! models or the hardware does; each is documented beside its option in `--help`, and the case
+//! file's share of them (Λ, Q'/Q, T'/T) in docs/case-file.md.
+use crate::case::quantity::{parse_in_range, parse_ratio};
+
+/// Smallest scale factor Λ (a 1/1000-scale model: below that a store is smaller than the film
+/// can resolve and the scaled figures lose their meaning).
+pub const LAMBDA_MIN: f64 = 1e-3;
+/// Largest Λ: 1, full scale (the tool scales down; `--inverse` goes back up).
+pub const LAMBDA_MAX: f64 = 1.0;
+/// Range of the tunnel-to-flight dynamic-pressure ratio Q'/Q.
+pub const Q_RATIO: (f64, f64) = (1e-2, 1e2);
+/// Range of the tunnel-to-flight static-temperature ratio T'/T.
+pub const T_RATIO: (f64, f64) = (0.1, 10.0);
+/// Serial baud rates accepted (the slowest UART rate to a 12 Mbaud USB link).
+pub const BAUD: std::ops::RangeInclusive<i64> = 300..=12_000_000;
+/// Sample sets per second a `SetRate` may ask for.
+pub const SET_RATE_HZ: std::ops::RangeInclusive<i64> = 1..=100_000;
+/// Seconds between status lines (0: none), at most an hour.
+pub const STATUS_MAX_S: f64 = 3600.0;
+/// Longest garbage burst at release, s.
+pub const BURST_MAX_S: f64 = 10.0;
+
+/// `--lambda`: Λ as a fraction or a decimal, in [`LAMBDA_MIN`]..=[`LAMBDA_MAX`].
+pub fn lambda(s: &str) -> Result<f64, String> {
+    let x = parse_ratio(s)?;
+    check_lambda(x).map_err(|e| format!("`{}`: {e}", s.trim()))
+}
+
+/// Λ within [`LAMBDA_MIN`]..=[`LAMBDA_MAX`] (also the case file's `[scale] LAMBDA`).
+pub fn check_lambda(x: f64) -> Result<f64, String> {
+    if (LAMBDA_MIN..=LAMBDA_MAX).contains(&x) {
+        Ok(x)
+    } else {
+        Err(format!(
+            "Λ = {x} is outside {LAMBDA_MIN} to {LAMBDA_MAX} (a model is at most full scale; use --inverse to go from model to full scale)"
+        ))
+    }
+}
+
+/// `--q-ratio`: Q'/Q in [`Q_RATIO`].
+pub fn q_ratio(s: &str) -> Result<f64, String> {
+    parse_in_range(s, Q_RATIO.0, Q_RATIO.1)
+}
+
+/// `--t-ratio`: T'/T in [`T_RATIO`].
+pub fn t_ratio(s: &str) -> Result<f64, String> {
+    parse_in_range(s, T_RATIO.0, T_RATIO.1)
+}
+
+/// `--status`: seconds between status lines, 0 to [`STATUS_MAX_S`].
+pub fn status_interval(s: &str) -> Result<f64, String> {
+    parse_in_range(s, 0.0, STATUS_MAX_S)
+}
+
+/// `--burst`: the garbage burst at release, 0 to [`BURST_MAX_S`] s.
+pub fn burst(s: &str) -> Result<f64, String> {
+    parse_in_range(s, 0.0, BURST_MAX_S)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn documented_ranges() {
+        assert_eq!(lambda("1/15"), Ok(1.0 / 15.0));
+        assert_eq!(lambda("1"), Ok(1.0));
+        for bad in ["15", "1e9", "1e-300", "1/1001", "NaN"] {
+            assert!(lambda(bad).is_err(), "{bad}");
+        }
+        assert!(lambda("15").unwrap_err().contains("--inverse"));
+        assert_eq!(q_ratio("0.3"), Ok(0.3));
+        assert!(q_ratio("1e300").is_err() && q_ratio("0").is_err());
+        assert!(t_ratio("0.01").is_err() && t_ratio("1").is_ok());
+        assert!(status_interval("-1").is_err() && status_interval("0").is_ok());
+        assert!(burst("NaN").is_err() && burst("0.005").is_ok());
+    }
+}
