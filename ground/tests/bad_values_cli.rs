@@ -36,3 +36,79 @@ fn bounded_command_line_values() {
         ],
     );
 }
+
+/// Run 101's case file with `from` replaced by `to`, written into `dir` as `name`; its path
+/// and the 1-based line that starts with `at`.
+fn edited_case(
+    dir: &std::path::Path,
+    name: &str,
+    from: &str,
+    to: &str,
+    at: &str,
+) -> (String, usize) {
+    let good = freedrop_ground::case::builtin("101").unwrap().to_toml();
+    assert!(good.contains(from), "{from}");
+    let text = good.replace(from, to);
+    let line = text.lines().position(|l| l.starts_with(at)).unwrap() + 1;
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    (path.display().to_string(), line)
+}
+
+#[test]
+fn case_fields_out_of_physical_range() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = "[[sensors.MODEL]]\nPART = \"ADXL375\"\nNOISE_DENSITY = ";
+    let rows = [
+        // item 9: (replaced, by, the line named starts with, message)
+        (
+            "XCG = 14.458",
+            "XCG = 1e300",
+            "XCG",
+            "store: XCG: 1e300 is outside 0 to",
+        ),
+        (
+            "WT = 1611.0",
+            "WT = 1e9",
+            "WT",
+            "store: WT: 1e9 is outside 0 to 100000 lb",
+        ),
+        ("IYY = 680.0", "IYY = 1e12", "IYY", "store: IYY"),
+        ("MACH = 0.9", "MACH = 50", "MACH", "flight: MACH"),
+        // item 10
+        (
+            "[store]",
+            "[[sensors.MODEL]]\nPART = \"BOGUS\"\n\n[store]",
+            "PART",
+            "unknown part `BOGUS`: the known parts are ADXL375",
+        ),
+        (
+            "[store]",
+            &format!("{model}-1\n\n[store]"),
+            "NOISE_DENSITY",
+            "NOISE_DENSITY: -1 is outside",
+        ),
+        (
+            "[store]",
+            &format!("{model}nan\n\n[store]"),
+            "NOISE_DENSITY",
+            "NOISE_DENSITY: NaN is outside",
+        ),
+        (
+            "[store]",
+            &format!("{model}1e6\n\n[store]"),
+            "NOISE_DENSITY",
+            "NOISE_DENSITY: 1000000 is outside",
+        ),
+    ];
+    for (i, (from, to, at, says)) in rows.iter().enumerate() {
+        let (case, line) = edited_case(dir.path(), &format!("c{i}.toml"), from, to, at);
+        freedrop()
+            .run([
+                "scale", "--case", &case, "--law", "heavy", "--lambda", "1/15",
+            ])
+            .fails(2)
+            .says(&format!("{case}, line {line}, column 1: "))
+            .says(says);
+    }
+}

@@ -225,6 +225,13 @@ mod tests {
     use freedrop_firmware::layout::standard_9;
 
     #[test]
+    fn every_part_a_case_may_name_has_a_preset() {
+        for p in freedrop_ground::case::sensors::KNOWN_PARTS {
+            assert!(part_noise(p).is_some(), "{p}");
+        }
+    }
+
+    #[test]
     fn noise_level_and_quantisation() {
         let l = standard_9([1.0, 0.0, 0.0]);
         let mut gyro = ChannelModel::new(&l[4], 10_000.0);

@@ -7,7 +7,8 @@
 use crate::run::{RunConfig, RunOutput, run_inproc};
 use crate::sim::{self, SimError};
 use crate::summary::{Ranges, ranges};
-use freedrop_ground::case::{Case, SensorModel};
+use freedrop_ground::case::ranges as case_ranges;
+use freedrop_ground::case::{Case, SensorModel, line_column};
 use freedrop_ground::reduce::{
     COLUMNS, InstrumentOptions, InstrumentRecord, Phase, Reduced, reduce_telemetry,
 };
@@ -34,7 +35,15 @@ impl Grade {
             || path.display().to_string(),
             |s| s.to_string_lossy().into_owned(),
         );
-        Grade::from_toml(&text, &name).map_err(|e| format!("{}: {e}", path.display()))
+        let g = Grade::from_toml(&text, &name).map_err(|e| format!("{}: {e}", path.display()))?;
+        case_ranges::check_models(&g.models, "MODEL").map_err(|e| {
+            let line = case_ranges::locate(&text, &e).map(|o| line_column(&text, o).0);
+            match line {
+                Some(l) => format!("{}, line {l}: {e}", path.display()),
+                None => format!("{}: {e}", path.display()),
+            }
+        })?;
+        Ok(g)
     }
 
     /// A grade named `name` from TOML text of `[[MODEL]]` tables.

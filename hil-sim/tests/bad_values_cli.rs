@@ -18,3 +18,51 @@ fn bounded_command_line_values() {
         ],
     );
 }
+
+#[test]
+fn sensor_grades_out_of_range() {
+    let dir = tempfile::tempdir().unwrap();
+    let rows = [
+        // item 10: (the second MODEL's lines, the line named, message)
+        (
+            "PART = \"BOGUS\"",
+            5,
+            "MODEL: PART: unknown part `BOGUS`: the known parts are ADXL375, ADXRS649, ADXL001-500",
+        ),
+        (
+            "PART = \"ADXRS649\"\nNOISE_DENSITY = -1",
+            6,
+            "MODEL: NOISE_DENSITY: -1 is outside 0 to 1",
+        ),
+        (
+            "PART = \"ADXRS649\"\nNOISE_DENSITY = nan",
+            6,
+            "MODEL: NOISE_DENSITY: NaN is outside",
+        ),
+        (
+            "PART = \"ADXRS649\"\nNOISE_DENSITY = 1e6",
+            6,
+            "MODEL: NOISE_DENSITY: 1000000 is outside",
+        ),
+    ];
+    for (i, (model, line, says)) in rows.iter().enumerate() {
+        let path = dir.path().join(format!("g{i}.toml"));
+        let text = format!("[[MODEL]]\nPART = \"ADXL375\"\n\n[[MODEL]]\n{model}\n");
+        std::fs::write(&path, text).unwrap();
+        let p = path.display().to_string();
+        hil()
+            .run([
+                "size",
+                "--run",
+                "204",
+                "--sensors",
+                &p,
+                "--trials",
+                "1",
+                "--rates",
+                "400",
+            ])
+            .fails(2)
+            .says(&format!("{p}, line {line}: {says}"));
+    }
+}

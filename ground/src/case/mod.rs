@@ -9,6 +9,7 @@
 //! - [`model_scale`]: a model-scale case's law and the mapping between full and model scale;
 //! - [`runs`]: the built-in runs of Table 1; [`table1`]: the check of the printed Table 1;
 //! - [`quantity`]: case-file quantities with units (`"141.05 in"`) and ratios (`"1/15"`);
+//! - [`ranges`]: the physical range of every field, checked when a case file is loaded;
 //! - [`args`]: the `--run N` / `--case FILE.toml` arguments both binaries take.
 //!
 //! Built-in cases are named by run number: 101–104 are typed in from Table 1; 201–206 are made
@@ -20,6 +21,7 @@ pub mod flight;
 pub mod geometry;
 pub mod model_scale;
 pub mod quantity;
+pub mod ranges;
 pub mod runs;
 pub mod sensors;
 pub mod store;
@@ -168,6 +170,7 @@ impl Case {
             path: path.into(),
             message,
         })?;
+        ranges::check(&case).map_err(|e| CaseError::at(text, path, &e))?;
         Ok(case)
     }
 
@@ -226,6 +229,27 @@ impl Case {
         }
         atmosphere::standard(self.flight.h).map_err(|e| format!("flight: {e}"))?;
         Ok(())
+    }
+}
+
+impl CaseError {
+    /// A field of `text` (the file at `path`) out of its range: at its line when it is found.
+    pub fn at(text: &str, path: &Path, e: &ranges::RangeError) -> CaseError {
+        match ranges::locate(text, e) {
+            Some(offset) => {
+                let (line, column) = line_column(text, offset);
+                CaseError::Parse {
+                    path: path.into(),
+                    line,
+                    column,
+                    message: e.to_string(),
+                }
+            }
+            None => CaseError::Invalid {
+                path: path.into(),
+                message: e.to_string(),
+            },
+        }
     }
 }
 

@@ -4,6 +4,10 @@
 use super::quantity;
 use serde::{Deserialize, Serialize};
 
+/// The parts a [`SensorModel`] may name: the channel table's (the simulator has a noise preset
+/// for each, `hil-sim/src/sensors.rs`).
+pub const KNOWN_PARTS: [&str; 3] = ["ADXL375", "ADXRS649", "ADXL001-500"];
+
 /// Where the accelerometers are (Table 1's "Accelerometer Location").
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "UPPERCASE")]
