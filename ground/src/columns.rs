@@ -20,8 +20,9 @@ pub enum Cells<'a> {
     /// given the function, the first chosen column must increase, and the function words
     /// the error from the value and the one before it.
     Finite(Option<&'a dyn Fn(f64, f64) -> String>),
-    /// A cell that is not a number (an empty one: a value that does not exist) is NaN.
-    NanIfNot,
+    /// An empty cell (a value that does not exist) is NaN; any other cell must be a number
+    /// (`NaN` included), or the read fails naming its line and column.
+    NanIfEmpty,
 }
 
 /// A file that could not be read as numeric columns.
@@ -80,7 +81,10 @@ pub fn read_columns(
             let s = rec.get(i).unwrap_or("");
             let v = s.parse::<f64>().ok();
             col.push(match cells {
-                Cells::NanIfNot => v.unwrap_or(f64::NAN),
+                Cells::NanIfEmpty if s.is_empty() => f64::NAN,
+                Cells::NanIfEmpty => v.ok_or_else(|| {
+                    bad(Some(line), format!("{} = `{s}` is not a number", &head[i]))
+                })?,
                 Cells::Finite(_) => v.filter(|x| x.is_finite()).ok_or_else(|| {
                     bad(
                         Some(line),

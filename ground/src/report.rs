@@ -23,6 +23,9 @@ pub enum ReportError {
         /// What.
         message: String,
     },
+    /// A run directory that is not there.
+    #[error("{0}: no such directory")]
+    NoDirectory(String),
     /// Nothing to plot.
     #[error("{0}: no reduced.csv, truth.csv or telemetry.csv to plot")]
     Empty(String),
@@ -48,12 +51,25 @@ pub struct Table {
 impl Table {
     /// Read a CSV file with a header row.
     pub fn read(path: &Path) -> Result<Table, ReportError> {
-        let t = read_columns(path, |head| Ok((0..head.len()).collect()), Cells::NanIfNot).map_err(
-            |e| ReportError::Input {
+        let all_with_time = |head: &csv::StringRecord| {
+            if head.iter().any(|h| h == "TIME") {
+                Ok((0..head.len()).collect())
+            } else {
+                Err("no TIME column in the header".to_string())
+            }
+        };
+        let t = read_columns(path, all_with_time, Cells::NanIfEmpty).map_err(|e| {
+            ReportError::Input {
                 message: e.at_line(),
                 path: e.path,
-            },
-        )?;
+            }
+        })?;
+        if t.cols.first().is_none_or(Vec::is_empty) {
+            return Err(ReportError::Input {
+                path: path.display().to_string(),
+                message: "no rows under the header".into(),
+            });
+        }
         Ok(Table {
             names: t.names,
             cols: t.cols,
@@ -288,6 +304,9 @@ pub fn sources(dir: &Path) -> Result<Vec<Source>, ReportError> {
 }
 
 fn sources_at(dir: &Path, scale: Scale, main: bool) -> Result<Vec<Source>, ReportError> {
+    if !dir.is_dir() {
+        return Err(ReportError::NoDirectory(dir.display().to_string()));
+    }
     let name = dir.file_name().map_or_else(
         || dir.display().to_string(),
         |n| n.to_string_lossy().into_owned(),

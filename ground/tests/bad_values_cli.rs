@@ -112,3 +112,34 @@ fn case_fields_out_of_physical_range() {
             .says(says);
     }
 }
+
+#[test]
+fn report_inputs_that_are_not_tables() {
+    let dir = tempfile::tempdir().unwrap();
+    let files = [
+        // item 14: (truth.csv, message)
+        (
+            "garbage\n",
+            "truth.csv: line 1: no TIME column in the header",
+        ),
+        (
+            "TIME,XFBF\n0,garbage\n",
+            "truth.csv: line 2: XFBF = `garbage` is not a number",
+        ),
+        ("TIME,XFBF\n", "truth.csv: no rows under the header"),
+    ];
+    for (i, (text, says)) in files.iter().enumerate() {
+        let run = dir.path().join(format!("r{i}"));
+        std::fs::create_dir(&run).unwrap();
+        std::fs::write(run.join("truth.csv"), text).unwrap();
+        freedrop()
+            .run(["report", run.to_str().unwrap()])
+            .fails(2)
+            .says(says);
+    }
+    // item 17: a directory that is not there is named
+    freedrop()
+        .run(["report", "/nonexistent"])
+        .fails(2)
+        .says("/nonexistent: no such directory");
+}

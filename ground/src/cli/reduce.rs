@@ -147,7 +147,10 @@ pub fn run_report(a: ReportArgs) -> Result<String, Failure> {
         Scale::AsRun
     };
     let files = report(&a.dir, &a.compare, scale).map_err(|e| {
-        let usage = matches!(e, ReportError::Input { .. } | ReportError::Empty(_));
+        let usage = matches!(
+            e,
+            ReportError::Input { .. } | ReportError::NoDirectory(_) | ReportError::Empty(_)
+        );
         Failure::new(usage, e.to_string())
     })?;
     Ok(format!(
