@@ -2,6 +2,8 @@
 //! command line (`{dir}` is a scratch folder), the exit code and a fragment of the message.
 use freedrop_tests::Cli;
 
+mod common;
+
 fn freedrop() -> Cli {
     Cli::new(env!("CARGO_BIN_EXE_freedrop")).in_workspace()
 }
@@ -142,4 +144,32 @@ fn report_inputs_that_are_not_tables() {
         .run(["report", "/nonexistent"])
         .fails(2)
         .says("/nonexistent: no such directory");
+}
+
+#[test]
+fn outputs_that_cannot_be_written_exit_1() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("file"), "").unwrap();
+    std::fs::write(dir.path().join("c.bin"), common::capture()).unwrap();
+    freedrop().refuses_all(
+        dir.path(),
+        &[
+            // item 17: the convention (README): an output that cannot be written exits 1
+            (
+                "decode {dir}/c.bin --out /proc/x",
+                1,
+                "cannot write /proc/x",
+            ),
+            (
+                "decode {dir}/c.bin --out {dir}/file",
+                1,
+                "cannot write {dir}/file",
+            ),
+            (
+                "listen --port /dev/ptmx --capture {dir}/missing/n.bin --duration 0.1",
+                1,
+                "cannot write capture file",
+            ),
+        ],
+    );
 }

@@ -66,3 +66,32 @@ fn sensor_grades_out_of_range() {
             .says(&format!("{p}, line {line}: {says}"));
     }
 }
+
+#[test]
+fn outputs_that_cannot_be_written_exit_1() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("file"), "").unwrap();
+    hil().refuses_all(
+        dir.path(),
+        &[
+            // item 17: the convention (README): an output that cannot be written exits 1
+            ("sim --run 204 --out /proc/x", 1, "/proc/x"),
+            (
+                "sim --run 204 --out {dir}/missing/s.csv",
+                1,
+                "{dir}/missing/s.csv",
+            ),
+            ("film --run 204 --out /proc/x", 1, "cannot write /proc/x"),
+            (
+                "run --run 204 --out {dir}/file",
+                1,
+                "cannot create {dir}/file",
+            ),
+            (
+                "size --run 204 --trials 1 --rates 400 --out {dir}/file",
+                1,
+                "cannot write into {dir}/file",
+            ),
+        ],
+    );
+}

@@ -127,7 +127,9 @@ impl Cli {
                 .split_whitespace()
                 .map(|a| a.replace("{dir}", &d))
                 .collect();
-            self.run(&args).fails(*code).says(says);
+            self.run(&args)
+                .fails(*code)
+                .says(&says.replace("{dir}", &d));
         }
     }
 
