@@ -173,3 +173,39 @@ fn outputs_that_cannot_be_written_exit_1() {
         ],
     );
 }
+
+#[test]
+fn reduction_windows_longer_than_the_record() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut film = String::from("TIME,XFBF,YFBF,ZFBF,PSIBF,THABF,PHIBF\n");
+    for k in 0..41 {
+        let t = k as f64 * 0.0025;
+        film += &format!("{t},0,0,{},0,-1.4,0\n", 16.0 * t * t);
+    }
+    std::fs::write(dir.path().join("f.csv"), film).unwrap();
+    let mut tel = String::from("TIME,SAMPLE,GAXMBBI,GAYMBBI,GAZMBBI,PBBI,QBBI,RBBI\n");
+    for k in 0..30 {
+        tel += &format!("{},{k},0,0,-1,0,0,0\n", k as f64 * 0.0005);
+    }
+    std::fs::write(dir.path().join("telemetry.csv"), tel).unwrap();
+    let film = "reduce --run 204 --out {dir}/o --film {dir}/f.csv";
+    let tel = "reduce --run 204 --out {dir}/o --telemetry {dir}/telemetry.csv";
+    freedrop().refuses_all(
+        dir.path(),
+        &[
+            // item 13
+            (
+                &format!("{film} --smooth 1000001"),
+                2,
+                "--smooth 1000001: the window is longer than the record (41 frames in {dir}/f.csv)",
+            ),
+            (&format!("{tel} --accel-window 1e9"), 2, "from 0.00001 to 1"),
+            (&format!("{tel} --rate-window 0"), 2, "from 0.00001 to 1"),
+            (
+                &format!("{tel} --accel-window 0.5"),
+                2,
+                "--accel-window 0.5: the window (2 × 0.5 s) is longer than the record (0.0145 s",
+            ),
+        ],
+    );
+}

@@ -1,6 +1,7 @@
 //! `freedrop reduce` and `freedrop report`: their arguments, and the calls into
 //! [`crate::reduce`] and [`crate::report`] they make.
 use super::Failure;
+use super::values;
 use crate::case::CaseArgs;
 use crate::case::quantity::parse_positive;
 use crate::reduce::{
@@ -26,15 +27,17 @@ pub struct ReduceArgs {
     /// release command at its first sample).
     #[arg(long, value_name = "telemetry.csv")]
     pub telemetry: Option<PathBuf>,
-    /// Instrument path: half-width of the rate gyros' local quadratic filter, s.
-    #[arg(long, default_value = "0.002", value_parser = parse_positive, value_name = "S")]
+    /// Instrument path: half-width of the rate gyros' local quadratic filter, s (10 µs to 1 s,
+    /// and at most half the record).
+    #[arg(long, default_value = "0.002", value_parser = values::window, value_name = "S")]
     pub rate_window: f64,
     /// Instrument path: pitch and yaw angular accelerations from the cg–nose accelerometer
     /// pair (Eq. 20) instead of the gyros' derivative.
     #[arg(long)]
     pub angular_from_pair: bool,
-    /// Instrument path: half-width of the accelerometers' local quadratic filter, s.
-    #[arg(long, default_value = "0.004", value_parser = parse_positive, value_name = "S")]
+    /// Instrument path: half-width of the accelerometers' local quadratic filter, s (10 µs to
+    /// 1 s, and at most half the record).
+    #[arg(long, default_value = "0.004", value_parser = values::window, value_name = "S")]
     pub accel_window: f64,
     /// The drop's case.
     #[command(flatten)]
@@ -45,7 +48,8 @@ pub struct ReduceArgs {
     /// Remove film-reading spikes first (slope-discontinuity test).
     #[arg(long)]
     pub despike: bool,
-    /// Smooth positions and angles by a local least-squares quadratic over N frames (odd, ≥ 5).
+    /// Smooth positions and angles by a local least-squares quadratic over N frames (odd, ≥ 5,
+    /// at most the record's frames).
     #[arg(long, value_name = "N")]
     pub smooth: Option<usize>,
     /// Divide the damping terms by √Λ (film data already re-scaled to full scale).
@@ -85,6 +89,15 @@ pub fn run_reduce(a: ReduceArgs) -> Result<String, Failure> {
     let (input, red) = match (&a.film, &a.telemetry) {
         (Some(path), _) => {
             let film = read_film(path).map_err(|e| input_error(&e))?;
+            if let Some(w) = a.smooth
+                && w > film.time.len()
+            {
+                return Err(Failure::usage(format!(
+                    "--smooth {w}: the window is longer than the record ({} frames in {})",
+                    film.time.len(),
+                    path.display()
+                )));
+            }
             let opt = Options {
                 despike: a.despike,
                 smooth: a.smooth,
@@ -96,6 +109,22 @@ pub fn run_reduce(a: ReduceArgs) -> Result<String, Failure> {
         (None, Some(path)) => {
             check_channels(&case, path).map_err(|e| input_error(&e))?;
             let tel = read_telemetry(path).map_err(|e| input_error(&e))?;
+            let span = tel
+                .time
+                .last()
+                .zip(tel.time.first())
+                .map_or(0.0, |(b, a)| b - a);
+            for (name, w) in [
+                ("--rate-window", a.rate_window),
+                ("--accel-window", a.accel_window),
+            ] {
+                if 2.0 * w > span {
+                    return Err(Failure::usage(format!(
+                        "{name} {w}: the window (2 × {w} s) is longer than the record ({span} s in {})",
+                        path.display()
+                    )));
+                }
+            }
             let opt = InstrumentOptions {
                 rate_half_window_s: a.rate_window,
                 accel_half_window_s: a.accel_window,

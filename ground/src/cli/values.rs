@@ -22,6 +22,15 @@ pub const STATUS_MAX_S: f64 = 3600.0;
 /// Longest garbage burst at release, s.
 pub const BURST_MAX_S: f64 = 10.0;
 
+/// Range of a reduction filter's half-width (`--rate-window`, `--accel-window`), s: from 10 µs
+/// (a tenth of a sample at the fastest rate) to 1 s (longer than any drop).
+pub const WINDOW_S: (f64, f64) = (1e-5, 1.0);
+
+/// `--rate-window`, `--accel-window`: a half-width in [`WINDOW_S`].
+pub fn window(s: &str) -> Result<f64, String> {
+    parse_in_range(s, WINDOW_S.0, WINDOW_S.1)
+}
+
 /// `--lambda`: Λ as a fraction or a decimal, in [`LAMBDA_MIN`]..=[`LAMBDA_MAX`].
 pub fn lambda(s: &str) -> Result<f64, String> {
     let x = parse_ratio(s)?;
