@@ -15,6 +15,17 @@ fn bounded_command_line_values() {
             // item 12
             ("run --run 204 --burst NaN", 2, "from 0 to 10"),
             ("run --run 204 --burst=-1", 2, "from 0 to 10"),
+            // item 15: at least 20 samples over the drop
+            (
+                "run --run 204 --rate 1",
+                2,
+                "--rate 1: 0 sample sets over run 204's",
+            ),
+            (
+                "film --run 204 --fps 0.5",
+                2,
+                "--fps 0.5: 0 frames over run 204's",
+            ),
         ],
     );
 }

@@ -146,6 +146,7 @@ pub fn run_chain(a: RunArgs) -> Result<(), Failure> {
         )));
     }
     let target = target(&a)?;
+    super::coverage::enough_samples(&c, a.rate, "--rate", "sample sets")?;
     let cfg = RunConfig {
         rate_hz: a.rate,
         encoding: match a.encoding {

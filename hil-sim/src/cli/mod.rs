@@ -1,7 +1,8 @@
 //! The `freedrop-hil` command line: each subcommand's arguments (clap) and the library calls it
-//! makes — [`sim`] (`sim`, `compare`, `film`), [`chain`] (`run`), [`size`] (`size`). Failures
+//! makes — [`sim`] (`sim`, `compare`, `film`), [`chain`] (`run`), [`size`] (`size`); [`coverage`], the fewest samples a run or a film takes. Failures
 //! are `freedrop_ground::cli::Failure` (exit 2 for the user's input, 1 for anything else).
 pub mod chain;
+pub mod coverage;
 pub mod sim;
 pub mod size;
 

@@ -121,6 +121,7 @@ pub fn run_film(a: FilmArgs) -> Result<(), Failure> {
         position_ft: a.position_noise,
         angle_deg: a.angle_noise,
     };
+    super::coverage::enough_samples(&c, a.fps, "--fps", "frames")?;
     let frames = film(&c, a.fps, errors, a.seed)?;
     let bytes = film_csv(&frames).map_err(|e| Failure::other(e.to_string()))?;
     write_out(a.out.as_deref(), &bytes)?;
