@@ -1,7 +1,7 @@
 //! From good frames to the data: segments of one description (rate and channel set) each,
 //! sample sets by index (replays merged, duplicates counted), events, sequence gaps, firmware
 //! restarts. Nothing is invented: a set missing on the link is a gap, reported exactly.
-use crate::deframe::{Content, DescriptionInfo, Good};
+use crate::deframe::{BAD_DESCRIPTION, Content, DescriptionInfo, Good, Item, Reject};
 use freedrop_shared::wire::EventKind;
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -97,6 +97,8 @@ pub struct Assembly {
     pub jumps: u64,
     epoch: u32,
     description: Option<DescriptionInfo>,
+    /// The last description was refused: sets are not put into units until a valid one.
+    refused: bool,
     current: Option<usize>,
     last: Option<(u32, u64)>,
     max_time_us: u64,
@@ -128,6 +130,22 @@ impl Assembly {
     /// An empty assembly.
     pub fn new() -> Assembly {
         Assembly::default()
+    }
+
+    /// Feed one deframer item: a good frame is assembled ([`Assembly::push`]); a refused
+    /// Description (reject reason [`BAD_DESCRIPTION`]) ends the description in force, so the
+    /// sets after it count as undescribed and are not put into units until a valid one comes.
+    pub fn push_item(&mut self, it: &Item) {
+        match it {
+            Item::Good(g) => self.push(g),
+            Item::Bad(b) if b.reason == Reject::Wire(BAD_DESCRIPTION) => {
+                self.description = None;
+                self.current = None;
+                self.refused = true;
+                self.pending.clear();
+            }
+            Item::Bad(_) => {}
+        }
     }
 
     fn segment_for(&mut self) -> Option<usize> {
@@ -169,6 +187,9 @@ impl Assembly {
     ) {
         let Some(si) = self.segment_for() else {
             self.undescribed_sets += (counts.len() / channels.max(1)) as u64;
+            if self.refused {
+                return;
+            }
             self.pending
                 .push((first, time_us, counts.to_vec(), channels, replay));
             return;
@@ -229,6 +250,7 @@ impl Assembly {
         self.max_time_us = self.max_time_us.max(g.time_us);
         match &g.content {
             Content::Description(d) => {
+                self.refused = false;
                 let changed = self.description.as_ref() != Some(d);
                 self.description = Some(d.clone());
                 if changed {
@@ -516,6 +538,44 @@ mod tests {
             unsent: 0,
             replay: false,
         })
+    }
+
+    #[test]
+    fn sets_after_a_refused_description_are_not_put_into_units() {
+        let refused = Item::Bad(crate::deframe::Bad {
+            offset: 25,
+            len: 10,
+            reason: Reject::Wire(BAD_DESCRIPTION),
+        });
+        let mut a = Assembly::new();
+        a.push_item(&Item::Good(good(0, Content::Description(desc()))));
+        a.push_item(&Item::Good(good(1, block(0))));
+        a.push_item(&refused);
+        a.push_item(&Item::Good(good(3, block(2))));
+        assert_eq!(a.segments.len(), 1);
+        assert_eq!(a.segments[0].len(), 2);
+        assert_eq!(a.undescribed_sets, 2);
+        // a valid description again: the sets after it are assembled, the refused ones are not
+        a.push_item(&Item::Good(good(4, Content::Description(desc()))));
+        a.push_item(&Item::Good(good(5, block(4))));
+        assert_eq!(a.segments.iter().map(|s| s.len()).sum::<usize>(), 4);
+        assert_eq!(a.undescribed_sets, 2);
+    }
+
+    #[test]
+    fn descriptions_that_cannot_convert_are_faulted() {
+        assert_eq!(desc().fault(), None);
+        let mut d = desc();
+        d.sample_rate_hz = 0;
+        assert_eq!(d.fault().as_deref(), Some("sample_rate_hz is 0"));
+        for bad in [f32::NAN, f32::INFINITY, 0.0] {
+            let mut d = desc();
+            d.channels[0].scale = bad;
+            assert!(
+                d.fault().unwrap().starts_with("channel QBBI: scale"),
+                "{bad}"
+            );
+        }
     }
 
     #[test]

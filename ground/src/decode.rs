@@ -2,7 +2,7 @@
 //! `telemetry.csv` (one file per segment: TIME, SAMPLE, a column per channel named by the
 //! stream, a saturation flag per channel), `events.csv` and `link.json`.
 use crate::assemble::Assembly;
-use crate::deframe::{Deframer, Item};
+use crate::deframe::{BAD_DESCRIPTION, Deframer};
 use crate::format::sig;
 use freedrop_shared::wire::EventKind;
 use serde::Serialize;
@@ -31,6 +31,17 @@ pub enum DecodeError {
         /// What was seen instead.
         hint: String,
     },
+    /// Every Description was refused (docs/wire-format.md): no sample set could be put into
+    /// units.
+    #[error(
+        "{source_name}: nothing decoded — {count} self-description(s) refused (a sample rate of 0, or a channel scale not a finite non-zero number), and no valid one"
+    )]
+    BadDescription {
+        /// Source.
+        source_name: String,
+        /// Descriptions refused.
+        count: u64,
+    },
     /// Writing outputs failed.
     #[error("cannot write {path}: {error}")]
     Write {
@@ -48,9 +59,7 @@ pub fn decode_bytes(bytes: &[u8]) -> (Deframer, Assembly) {
     let mut items = d.push(bytes);
     items.extend(d.finish());
     for it in &items {
-        if let Item::Good(g) = it {
-            a.push(g);
-        }
+        a.push_item(it);
     }
     (d, a)
 }
@@ -404,6 +413,13 @@ pub fn decode_to_dir(source: &str, dir: &Path) -> Result<(Deframer, Assembly), D
             hint,
         });
     }
+    let refused = d.stats.rejected.get(BAD_DESCRIPTION).copied().unwrap_or(0);
+    if refused > 0 && a.segments.is_empty() {
+        return Err(DecodeError::BadDescription {
+            source_name: source.to_string(),
+            count: refused,
+        });
+    }
     write_outputs(dir, source, &d, &a)?;
     Ok((d, a))
 }
@@ -437,7 +453,19 @@ pub fn summary(source: &str, dir: &Path, d: &Deframer, asm: &Assembly) -> String
         asm.seq_gaps.len(),
         asm.segments.iter().map(|g| g.duplicates).sum::<u64>(),
         dir.display()
-    )
+    ) + &refused_descriptions(d, asm)
+}
+
+/// The line `summary` adds when Descriptions were refused: how many, and the sets left
+/// undescribed.
+fn refused_descriptions(d: &Deframer, asm: &Assembly) -> String {
+    match d.stats.rejected.get(BAD_DESCRIPTION) {
+        Some(n) => format!(
+            "{n} self-description(s) refused (a sample rate of 0, or a channel scale not a finite non-zero number); {} sample sets not put into units\n",
+            asm.undescribed_sets
+        ),
+        None => String::new(),
+    }
 }
 
 /// The capture ended inside a frame (a truncated capture): the outputs were written but are

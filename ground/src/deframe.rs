@@ -49,6 +49,30 @@ pub struct DescriptionInfo {
     pub channels: Vec<ChannelInfo>,
 }
 
+/// The reject reason of a CRC-valid Description that cannot put counts into units
+/// ([`DescriptionInfo::fault`]; docs/wire-format.md, "Descriptions the ground refuses").
+pub const BAD_DESCRIPTION: &str = "description";
+
+impl DescriptionInfo {
+    /// Why this description cannot put counts into units, if it cannot: a sample rate of 0
+    /// (no time axis), or a channel whose scale is not a finite non-zero number or whose offset
+    /// is not finite.
+    pub fn fault(&self) -> Option<String> {
+        if self.sample_rate_hz == 0 {
+            return Some("sample_rate_hz is 0".into());
+        }
+        self.channels.iter().find_map(|c| {
+            let scale_ok = c.scale.is_finite() && c.scale != 0.0;
+            (!scale_ok || !c.offset.is_finite()).then(|| {
+                format!(
+                    "channel {}: scale {} and offset {} (a scale must be a finite non-zero number, an offset finite)",
+                    c.name, c.scale, c.offset
+                )
+            })
+        })
+    }
+}
+
 /// A decoded sample block, counts decoded.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Samples {
@@ -191,11 +215,16 @@ fn owned(f: &Frame<'_>) -> Result<Content, WireError> {
     })
 }
 
-/// Decode one piece (COBS bytes, no delimiter).
-fn decode_piece(piece: &[u8]) -> Result<(u32, u64, Content), WireError> {
+/// Decode one piece (COBS bytes, no delimiter); the error is the reject reason.
+fn decode_piece(piece: &[u8]) -> Result<(u32, u64, Content), &'static str> {
     let mut buf = piece.to_vec();
-    let f = wire::decode_frame(&mut buf)?;
-    let c = owned(&f)?;
+    let f = wire::decode_frame(&mut buf).map_err(wire_reason)?;
+    let c = owned(&f).map_err(wire_reason)?;
+    if let Content::Description(d) = &c
+        && d.fault().is_some()
+    {
+        return Err(BAD_DESCRIPTION);
+    }
     Ok((f.seq, f.time_us, c))
 }
 
@@ -293,10 +322,11 @@ impl Deframer {
                 }));
             }
             Err(e) => {
-                let reason = if first {
+                // (a refused Description passed its CRC: it is whole, not a partial frame)
+                let reason = if first && e != BAD_DESCRIPTION {
                     Reject::LeadingPartial
                 } else {
-                    Reject::Wire(wire_reason(e))
+                    Reject::Wire(e)
                 };
                 match self.recover(piece, offset, out) {
                     Some(head) => self.reject(out, offset, head, reason),

@@ -209,6 +209,7 @@ pub fn listen(
                 file.write_all(chunk).map_err(cap_err)?;
                 window.0 += n as u64;
                 for it in deframer.push(chunk) {
+                    asm.push_item(&it);
                     if let Item::Good(g) = it {
                         window.1 += 1;
                         match &g.content {
@@ -229,7 +230,6 @@ pub fn listen(
                             } => disarmed = true,
                             _ => {}
                         }
-                        asm.push(&g);
                     }
                 }
             }
@@ -325,9 +325,7 @@ pub fn listen(
     }
     file.flush().map_err(cap_err)?;
     for it in deframer.finish() {
-        if let Item::Good(g) = it {
-            asm.push(&g);
-        }
+        asm.push_item(&it);
     }
     let s = &deframer.stats;
     Ok(ListenSummary {

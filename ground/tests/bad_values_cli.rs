@@ -209,3 +209,29 @@ fn reduction_windows_longer_than_the_record() {
         ],
     );
 }
+
+#[test]
+fn descriptions_that_cannot_put_counts_into_units() {
+    let dir = tempfile::tempdir().unwrap();
+    // item 11: (sample rate, QBBI scale) of the capture's only Description
+    for (i, (rate, scale)) in [
+        (0, 0.5),
+        (1000, f32::NAN),
+        (1000, f32::INFINITY),
+        (1000, 0.0),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let cap = dir.path().join(format!("c{i}.bin"));
+        std::fs::write(&cap, common::capture_described(rate, scale)).unwrap();
+        let cap = cap.display().to_string();
+        let out = dir.path().join(format!("o{i}")).display().to_string();
+        freedrop()
+            .run(["decode", &cap, "--out", &out])
+            .fails(2)
+            .says(&format!(
+                "{cap}: nothing decoded — 1 self-description(s) refused"
+            ));
+    }
+}

@@ -81,7 +81,9 @@ pub fn decode(a: DecodeArgs) -> Result<String, Failure> {
     let (d, asm) = decode_to_dir(&a.source, &a.out).map_err(|e| {
         let usage = matches!(
             e,
-            DecodeError::NotACapture { .. } | DecodeError::Read { .. }
+            DecodeError::NotACapture { .. }
+                | DecodeError::BadDescription { .. }
+                | DecodeError::Read { .. }
         );
         Failure::new(usage, e.to_string())
     })?;

@@ -24,6 +24,11 @@ pub fn frame(seq: u32, time_us: u64, body: Body<'_>) -> Vec<u8> {
 /// Two channels (QBBI, GAZMBNI) at 1,000 sets/s: description, armed, 10 blocks of 10 sets
 /// (QBBI counts = set index, GAZMBNI = −index), release at set 30.
 pub fn capture() -> Vec<u8> {
+    capture_described(1000, 0.5)
+}
+
+/// [`capture`] with its description's sample rate and QBBI scale replaced.
+pub fn capture_described(sample_rate_hz: u32, qbbi_scale: f32) -> Vec<u8> {
     let mut channels = heapless::Vec::new();
     let ch = |name, kind, axis, scale, saturation| Channel {
         name,
@@ -37,7 +42,7 @@ pub fn capture() -> Vec<u8> {
         saturation,
     };
     channels
-        .push(ch("QBBI", SensorKind::RateGyro, Axis::Y, 0.5, 200))
+        .push(ch("QBBI", SensorKind::RateGyro, Axis::Y, qbbi_scale, 200))
         .unwrap();
     channels
         .push(ch("GAZMBNI", SensorKind::Accelerometer, Axis::Z, 0.25, 50))
@@ -49,7 +54,7 @@ pub fn capture() -> Vec<u8> {
             patch: 3,
         },
         model_id: "M",
-        sample_rate_hz: 1000,
+        sample_rate_hz,
         block_len: 10,
         encoding: Encoding::Rice,
         channels,
