@@ -38,7 +38,7 @@ const HOSTILE: &[(&str, i32, &str)] = &[
     (
         "listen --port /dev/ptmx --capture OUT --status 1e300",
         2,
-        "from 0 to 604800 (one week)",
+        "must be a finite number from 0 to 3600",
     ),
 ];
 

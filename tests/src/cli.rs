@@ -118,11 +118,15 @@ impl Cli {
 
     /// Run each row of `table` (a command line, split at white space; the exit code; a
     /// fragment of stderr) within `limit`: it must exit with the code, say the fragment and
-    /// not panic. An argument `OUT` becomes a path of its own (not yet created) in `dir`.
+    /// not panic. An argument `OUT` becomes a path of its own (not yet created) in `dir`, and
+    /// `{dir}` stands for `dir` in the command line and in the fragment.
+    #[track_caller]
     pub fn refuses_all(&self, table: &[(&str, i32, &str)], dir: &Path, limit: Duration) {
+        let d = dir.to_string_lossy();
         for (k, (line, code, says)) in table.iter().enumerate() {
-            let run = self.run_within(args_of(line, &dir.join(format!("out{k}"))), limit);
-            run.fails(*code).says(says);
+            let line = line.replace("{dir}", &d);
+            let run = self.run_within(args_of(&line, &dir.join(format!("out{k}"))), limit);
+            run.fails(*code).says(&says.replace("{dir}", &d));
             if run.stderr.contains("panicked") {
                 run.fail("panicked");
             }

@@ -183,8 +183,7 @@ pub fn parse_non_negative(s: &str) -> Result<f64, String> {
     parse_bounded(s, |x| x >= 0.0, "≥ 0")
 }
 
-/// The longest span of time a command-line value takes, s: one week (`listen --duration`,
-/// `--status`).
+/// The longest span of time a command-line value takes, s: one week (`listen --duration`).
 pub const MAX_SECONDS: f64 = 604_800.0;
 
 /// Parse a span of time, s: a finite number greater than 0 and at most [`MAX_SECONDS`].
@@ -196,19 +195,15 @@ pub fn parse_seconds(s: &str) -> Result<f64, String> {
     )
 }
 
-/// Parse a span of time, s, or 0 (none): at most [`MAX_SECONDS`].
-pub fn parse_seconds_or_zero(s: &str) -> Result<f64, String> {
-    parse_bounded(
-        s,
-        |x| (0.0..=MAX_SECONDS).contains(&x),
-        "from 0 to 604800 (one week)",
-    )
-}
-
 /// Seconds as a [`std::time::Duration`]: an error, never a panic, for a negative, non-finite
 /// or too large value.
 pub fn duration_of(seconds: f64) -> Result<std::time::Duration, String> {
     std::time::Duration::try_from_secs_f64(seconds).map_err(|e| format!("{seconds} s: {e}"))
+}
+
+/// Parse a finite number in `lo..=hi` (a command-line value with a documented range).
+pub fn parse_in_range(s: &str, lo: f64, hi: f64) -> Result<f64, String> {
+    parse_bounded(s, |x| (lo..=hi).contains(&x), &format!("from {lo} to {hi}"))
 }
 
 fn parse_bounded(s: &str, ok: impl Fn(f64) -> bool, bound: &str) -> Result<f64, String> {
@@ -311,8 +306,6 @@ mod tests {
                 "{bad}"
             );
         }
-        assert_eq!(parse_seconds_or_zero("0"), Ok(0.0));
-        assert!(parse_seconds_or_zero("-1").is_err());
         assert_eq!(duration_of(1.5), Ok(std::time::Duration::from_millis(1500)));
         for bad in [1e300, 1e20, -1.0, f64::NAN, f64::INFINITY] {
             assert!(duration_of(bad).is_err(), "{bad}");
@@ -355,6 +348,12 @@ mod tests {
         );
         assert_eq!(parse_non_negative("x"), Err("`x` is not a number".into()));
         assert!(parse_positive("inf").is_err());
+        assert_eq!(parse_in_range("2", 1.0, 3.0), Ok(2.0));
+        assert_eq!(
+            parse_in_range("NaN", 1.0, 3.0),
+            Err("`NaN` must be a finite number from 1 to 3".into())
+        );
+        assert!(parse_in_range("3.5", 1.0, 3.0).is_err());
     }
 
     #[test]

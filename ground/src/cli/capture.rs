@@ -1,7 +1,8 @@
 //! `freedrop decode` and `freedrop listen`: their arguments, and the calls into
 //! [`crate::decode`] and [`crate::listen`] they make.
 use super::Failure;
-use crate::case::quantity::{duration_of, parse_seconds, parse_seconds_or_zero};
+use super::values;
+use crate::case::quantity::{duration_of, parse_seconds};
 use crate::decode::{DecodeError, decode_to_dir, summary, truncated};
 use crate::listen::{ListenConfig, ListenError, listen, write_summary};
 use clap::Args;
@@ -25,8 +26,8 @@ pub struct ListenArgs {
     /// Serial port (e.g. /dev/ttyUSB0).
     #[arg(long)]
     pub port: String,
-    /// Baud rate.
-    #[arg(long, default_value = "921600")]
+    /// Baud rate, 300 to 12000000.
+    #[arg(long, default_value = "921600", value_parser = clap::value_parser!(u32).range(values::BAUD))]
     pub baud: u32,
     /// Capture file; bytes are appended.
     #[arg(long, value_name = "FILE.bin")]
@@ -37,8 +38,8 @@ pub struct ListenArgs {
     /// Send Arm once the port is open.
     #[arg(long)]
     pub arm: bool,
-    /// Send SetRate (sample sets per second) once the port is open.
-    #[arg(long, value_name = "HZ")]
+    /// Send SetRate (sample sets per second, 1 to 100000) once the port is open.
+    #[arg(long, value_name = "HZ", value_parser = clap::value_parser!(u32).range(values::SET_RATE_HZ))]
     pub rate: Option<u32>,
     /// After the drop, ask the firmware to replay every gap (up to eight rounds).
     #[arg(long)]
@@ -50,8 +51,8 @@ pub struct ListenArgs {
     /// Stop after this many seconds (greater than 0, at most 604800: one week).
     #[arg(long, value_parser = parse_seconds)]
     pub duration: Option<f64>,
-    /// Status line every N seconds (0: none; at most 604800: one week).
-    #[arg(long, default_value = "1", value_parser = parse_seconds_or_zero)]
+    /// Status line every N seconds (0: none; at most 3600).
+    #[arg(long, default_value = "1", value_parser = values::status_interval, allow_hyphen_values = true)]
     pub status: f64,
 }
 
@@ -79,7 +80,9 @@ pub fn decode(a: DecodeArgs) -> Result<String, Failure> {
     let (d, asm) = decode_to_dir(&a.source, &a.out).map_err(|e| {
         let usage = matches!(
             e,
-            DecodeError::NotACapture { .. } | DecodeError::Read { .. }
+            DecodeError::NotACapture { .. }
+                | DecodeError::BadDescription { .. }
+                | DecodeError::Read { .. }
         );
         Failure::new(usage, e.to_string())
     })?;

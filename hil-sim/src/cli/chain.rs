@@ -91,8 +91,8 @@ pub struct RunArgs {
     /// Link bit error rate.
     #[arg(long, default_value = "0")]
     pub ber: f64,
-    /// Garbage burst at release, s (the burn-bolt arc).
-    #[arg(long, default_value = "0")]
+    /// Garbage burst at release, s (the burn-bolt arc), 0 to 10.
+    #[arg(long, default_value = "0", value_parser = freedrop_ground::cli::values::burst, allow_hyphen_values = true)]
     pub burst: f64,
     /// A link dropout START:DURATION, s (repeatable).
     #[arg(long, value_parser = dropout)]
@@ -147,6 +147,7 @@ pub fn run_chain(a: RunArgs) -> Result<(), Failure> {
         )));
     }
     let target = target(&a)?;
+    super::coverage::enough_samples(&c, a.rate, "--rate", "sample sets")?;
     let cfg = RunConfig {
         rate_hz: a.rate,
         encoding: match a.encoding {
