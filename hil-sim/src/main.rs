@@ -20,6 +20,10 @@ use std::process::ExitCode;
     about = "freedrop hardware-in-the-loop simulator: the store's trajectory model stands in for the sensors"
 )]
 struct Cli {
+    /// The most values (8-byte numbers, rows × columns) one simulation may hold at once:
+    /// default 50,000,000 (400 MB), at most 4e9. A larger request is refused before any work.
+    #[arg(long, global = true, value_parser = freedrop_hil::limits::parse_max_values)]
+    max_values: Option<f64>,
     #[command(subcommand)]
     command: Command,
 }
@@ -41,7 +45,11 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    let result = match Cli::parse().command {
+    let cli = Cli::parse();
+    if let Some(n) = cli.max_values {
+        freedrop_hil::limits::set_max_values(n);
+    }
+    let result = match cli.command {
         Command::Sim(a) => run_sim(a),
         Command::Compare(a) => run_compare(a),
         Command::Run(a) => run_chain(a),

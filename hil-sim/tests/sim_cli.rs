@@ -146,3 +146,16 @@ fn help_lists_every_subcommand() {
         "{out}"
     );
 }
+
+/// The resource limit is a flag's to change (issue 16): `--max-values` below a drop's rows ×
+/// columns refuses it before any work, naming the limit and the flag; the default lets it run.
+#[test]
+fn max_values_sets_the_resource_limit() {
+    hil(&["--max-values", "1000", "sim", "--run", "204", "--summary"])
+        .fails(2)
+        .says("above the limit of 1000 values held at once (--max-values raises it)");
+    hil(&["sim", "--run", "204", "--summary", "--max-values", "1e8"]).succeeds();
+    hil(&["--max-values", "1e12", "sim", "--run", "204"])
+        .fails(2)
+        .says("above the limit of 4000000000 values");
+}
