@@ -97,7 +97,11 @@ impl Cli {
     }
 
     /// Run to the end with no input, killed (and the test failed) if it has not ended within
-    /// `limit`: for inputs that must be refused quickly instead of running without end.
+    /// `limit`, and under a memory cap of [`MEMORY_CAP`] bytes of address space (`prlimit --as`,
+    /// util-linux): for inputs that must be refused quickly instead of running without end or
+    /// allocating without bound. An allocation beyond the cap fails at once (the binary aborts
+    /// with "memory allocation of N bytes failed"), and the assertions on the [`Run`] then say
+    /// that it hit the cap.
     pub fn run_within<I, S>(&self, args: I, limit: Duration) -> Run
     where
         I: IntoIterator<Item = S>,
@@ -154,8 +158,20 @@ impl Cli {
         I: IntoIterator<Item = S>,
         S: AsRef<OsStr>,
     {
-        let mut spawned = self.spawn(args);
-        let line = spawned.line.clone();
+        let args = collect(args);
+        let line = self.line(&args);
+        let mut capped = Command::new(PRLIMIT);
+        capped
+            .arg(format!("--as={MEMORY_CAP}"))
+            .arg("--")
+            .arg(&self.bin)
+            .args(&args);
+        if let Some(d) = &self.dir {
+            capped.current_dir(d);
+        }
+        let mut spawned = start(capped, line.clone()).unwrap_or_else(|(line, e)| {
+            panic!("cannot start `{line}` under {PRLIMIT} (util-linux, for the memory cap): {e}")
+        });
         let mut child = spawned.child.take().expect("just started");
         if close_stdout {
             drop(child.stdout.take());
@@ -214,17 +230,8 @@ impl Cli {
     {
         let args = collect(args);
         let line = self.line(&args);
-        let child = self
-            .command(&args)
-            .stdin(Stdio::null())
-            .stdout(Stdio::piped())
-            .stderr(Stdio::piped())
-            .spawn()
-            .unwrap_or_else(|e| panic!("cannot start `{line}`: {e}"));
-        Spawned {
-            line,
-            child: Some(child),
-        }
+        start(self.command(&args), line)
+            .unwrap_or_else(|(line, e)| panic!("cannot start `{line}`: {e}"))
     }
 
     fn line(&self, args: &[OsString]) -> String {
@@ -237,6 +244,29 @@ impl Cli {
             .chain(args.iter().map(|a| a.to_string_lossy().into_owned()))
             .collect::<Vec<_>>()
             .join(" ")
+    }
+}
+
+/// The memory cap of [`Cli::run_within`] and the runs it makes: 1 GiB of address space.
+pub const MEMORY_CAP: u64 = 1 << 30;
+
+/// util-linux's `prlimit`, which runs a command under a resource limit (the workspace has no
+/// `unsafe` for a `setrlimit` between fork and exec).
+const PRLIMIT: &str = "/usr/bin/prlimit";
+
+/// Start `c` (for `line`) with stdin empty and stdout and stderr piped.
+fn start(mut c: Command, line: String) -> Result<Spawned, (String, std::io::Error)> {
+    match c
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+    {
+        Ok(child) => Ok(Spawned {
+            line,
+            child: Some(child),
+        }),
+        Err(e) => Err((line, e)),
     }
 }
 
@@ -297,9 +327,20 @@ impl Run {
         &self.stderr
     }
 
+    /// Whether it ended because an allocation failed (as under [`Cli::run_within`]'s memory
+    /// cap): Rust's "memory allocation of N bytes failed" and an abort.
+    pub fn ran_out_of_memory(&self) -> bool {
+        self.status.code().is_none() && self.stderr.contains("memory allocation of")
+    }
+
     fn fail(&self, what: &str) -> ! {
+        let cap = if self.ran_out_of_memory() {
+            format!(" — it ran out of memory (the cap is {MEMORY_CAP} bytes of address space)")
+        } else {
+            String::new()
+        };
         panic!(
-            "`{}` {what}\nexit status: {}\n--- stderr:\n{}--- stdout:\n{}",
+            "`{}` {what}{cap}\nexit status: {}\n--- stderr:\n{}--- stdout:\n{}",
             self.line, self.status, self.stderr, self.stdout
         )
     }
@@ -401,5 +442,58 @@ impl Drop for Spawned {
             let _ = c.kill();
             let _ = c.wait();
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Reserves 2 GiB, but only when its process runs under an address-space limit (as
+    /// [`an_allocation_beyond_the_cap_fails_fast`] runs it): on its own it does nothing.
+    #[test]
+    #[ignore = "run under the memory cap by an_allocation_beyond_the_cap_fails_fast"]
+    fn allocates_beyond_the_cap() {
+        let limits = std::fs::read_to_string("/proc/self/limits").unwrap_or_default();
+        let capped = limits
+            .lines()
+            .any(|l| l.starts_with("Max address space") && !l.contains("unlimited"));
+        if capped {
+            let v: Vec<u8> = Vec::with_capacity(2 << 30);
+            std::hint::black_box(&v);
+        }
+    }
+
+    /// The memory cap of `run_within` (and so of every row of `refuses_all`): a run that asks
+    /// for more than 1 GiB ends at once, and the runner says it ran out of memory under the cap.
+    #[test]
+    fn an_allocation_beyond_the_cap_fails_fast() {
+        let me = std::env::current_exe().unwrap();
+        let started = Instant::now();
+        let run = Cli::new(me).run_within(
+            [
+                "--exact",
+                "cli::tests::allocates_beyond_the_cap",
+                "--ignored",
+                "--test-threads=1",
+            ],
+            Duration::from_secs(20),
+        );
+        assert!(started.elapsed() < Duration::from_secs(10), "{run:?}");
+        assert!(run.ran_out_of_memory(), "{run:?}");
+        assert!(
+            run.stderr()
+                .contains("memory allocation of 2147483648 bytes failed"),
+            "{run:?}"
+        );
+        let said = std::panic::catch_unwind(|| {
+            run.fails(2);
+        })
+        .unwrap_err();
+        let said = said.downcast_ref::<String>().unwrap();
+        assert!(
+            said.contains("it ran out of memory (the cap is 1073741824 bytes of address space)"),
+            "{said}"
+        );
     }
 }
