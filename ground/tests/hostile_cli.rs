@@ -1,8 +1,15 @@
 //! `freedrop` given hostile input (issue 16): each row is refused with its exit code and a
 //! message, quickly (never a panic, never unbounded work), and a closed pipe ends the output
 //! quietly.
-use freedrop_tests::Cli;
+//!
+//! The rows are `freedrop_tests::hostile::FREEDROP`, part of the ≥ 80-row hostile table of
+//! issue 16 (tests/src/hostile.rs, with `FREEDROP_HIL` run by hil-sim/tests/hostile_cli.rs);
+//! the truncated captures below and `bad_values_cli.rs` add rows built from this crate's
+//! fixtures.
+use freedrop_tests::{Cli, hostile};
 use std::time::Duration;
+
+mod common;
 
 /// Every case ends within this, or the test fails.
 const LIMIT: Duration = Duration::from_secs(20);
@@ -11,41 +18,29 @@ fn freedrop() -> Cli {
     Cli::new(env!("CARGO_BIN_EXE_freedrop")).in_workspace()
 }
 
-/// (command line, exit code, a fragment of the message on stderr); `OUT` becomes a path in a
-/// fresh temporary folder.
-const HOSTILE: &[(&str, i32, &str)] = &[
-    // item 2: a span of time too large for a Duration (used to panic)
-    (
-        "listen --port /dev/ptmx --capture OUT --duration 1e300",
-        2,
-        "at most 604800 (one week)",
-    ),
-    (
-        "listen --port /dev/ptmx --capture OUT --duration 1e20",
-        2,
-        "at most 604800 (one week)",
-    ),
-    (
-        "listen --port /dev/ptmx --capture OUT --duration NaN",
-        2,
-        "at most 604800 (one week)",
-    ),
-    (
-        "listen --port /dev/ptmx --capture OUT --duration 0",
-        2,
-        "at most 604800 (one week)",
-    ),
-    (
-        "listen --port /dev/ptmx --capture OUT --status 1e300",
-        2,
-        "must be a finite number from 0 to 3600",
-    ),
-];
-
 #[test]
 fn hostile_inputs_are_refused() {
     let d = tempfile::tempdir().unwrap();
-    freedrop().refuses_all(HOSTILE, d.path(), LIMIT);
+    hostile::write_fixtures(d.path());
+    freedrop().refuses_all(hostile::FREEDROP, d.path(), LIMIT);
+}
+
+/// A capture cut short inside its first frame (the Description).
+#[test]
+fn truncated_captures_are_refused() {
+    let d = tempfile::tempdir().unwrap();
+    let capture = common::capture();
+    let first = capture.iter().position(|&b| b == 0).unwrap() + 1;
+    std::fs::write(d.path().join("cut.bin"), &capture[..first / 2]).unwrap();
+    freedrop().refuses_all(
+        &[(
+            "decode {dir}/cut.bin --out OUT",
+            2,
+            "{dir}/cut.bin: not a freedrop capture — no valid frame in",
+        )],
+        d.path(),
+        LIMIT,
+    );
 }
 
 /// Item 3: a closed pipe ends the output quietly (exit 0, no panic), as Unix tools do.

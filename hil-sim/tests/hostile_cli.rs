@@ -1,7 +1,12 @@
 //! `freedrop-hil` given hostile input (issue 16): each row is refused with its exit code and a
 //! message, quickly (never a panic, never unbounded work), and a closed pipe ends the output
 //! quietly.
-use freedrop_tests::Cli;
+//!
+//! The rows are `freedrop_tests::hostile::FREEDROP_HIL`, part of the ≥ 80-row hostile table of
+//! issue 16 (tests/src/hostile.rs, with `FREEDROP` run by ground/tests/hostile_cli.rs); the
+//! cases beyond the limits below and `bad_values_cli.rs` add rows built from this crate's
+//! fixtures.
+use freedrop_tests::{Cli, hostile};
 use std::time::Duration;
 
 /// Every case ends within this, or the test fails (the bad ones used to run without end).
@@ -11,95 +16,11 @@ fn hil() -> Cli {
     Cli::new(env!("CARGO_BIN_EXE_freedrop-hil")).in_workspace()
 }
 
-/// (command line, exit code, a fragment of the message on stderr); `OUT` becomes a path in a
-/// fresh temporary folder.
-const HOSTILE: &[(&str, i32, &str)] = &[
-    // item 1: too few samples for the reduction's filter windows (an index out of bounds)
-    (
-        "size --run 204 --rates 2 --trials 1 --out OUT",
-        2,
-        "2 sets/s gives 0 samples over the 0.258 s drop: the reduction needs at least 20 (a rate of at least 78 sets/s)",
-    ),
-    (
-        "size --run 204 --rates 1 --trials 1 --out OUT",
-        2,
-        "0 samples over the 0.258 s drop: the reduction needs at least 20",
-    ),
-    (
-        "size --run 204 --rates 400,50 --trials 1 --out OUT",
-        2,
-        "12 samples over the 0.258 s drop: the reduction needs at least 20",
-    ),
-    // item 4: a simulated time beyond the integration steps' limit, and beyond the values'
-    (
-        "sim --run 204 --duration 1e9 --out OUT",
-        2,
-        "3.098e12 integration steps, above the limit of 10000000",
-    ),
-    (
-        "sim --run 204 --duration 3000 --out OUT",
-        2,
-        "values, above the limit of 50000000 values held at once",
-    ),
-    (
-        "sim --run 204 --duration NaN",
-        2,
-        "must be a finite number greater than 0",
-    ),
-    // item 5: rates beyond what hardware does
-    (
-        "run --run 204 --rate 1000000000 --out OUT",
-        2,
-        "1000000000 sets/s is above the limit of 100000 sets/s",
-    ),
-    (
-        "film --run 204 --fps 1e9 --out OUT",
-        2,
-        "1000000000 frames/s is above the limit of 100000 frames/s",
-    ),
-    (
-        "size --run 204 --rates 1000000000 --trials 1 --out OUT",
-        2,
-        "1000000000 sets/s is above the limit of 100000 sets/s",
-    ),
-    (
-        "size --run 204 --rates 400,1e9 --trials 1 --out OUT",
-        2,
-        "1000000000 sets/s is above the limit of 100000 sets/s",
-    ),
-    // item 6: trials
-    (
-        "size --run 204 --trials 1000000000 --out OUT",
-        2,
-        "1000000000 is not in 1..=10000",
-    ),
-    (
-        "size --run 204 --trials 0 --out OUT",
-        2,
-        "0 is not in 1..=10000",
-    ),
-    // item 7: a link too slow to carry anything, or faster than a UART
-    (
-        "run --run 204 --baud 0 --out OUT",
-        2,
-        "0 is not in 9600..=12000000",
-    ),
-    (
-        "run --run 204 --baud 1 --out OUT",
-        2,
-        "1 is not in 9600..=12000000",
-    ),
-    (
-        "run --run 204 --baud 20000000 --out OUT",
-        2,
-        "20000000 is not in 9600..=12000000",
-    ),
-];
-
 #[test]
 fn hostile_inputs_are_refused() {
     let d = tempfile::tempdir().unwrap();
-    hil().refuses_all(HOSTILE, d.path(), LIMIT);
+    hostile::write_fixtures(d.path());
+    hil().refuses_all(hostile::FREEDROP_HIL, d.path(), LIMIT);
 }
 
 /// Item 8: case files whose integration step or steps are beyond the limits, or whose sample

@@ -8,6 +8,8 @@
 //! - [`firmware`]: the firmware core's settings and uplink commands for a test.
 //! - [`cli`]: [`Cli`], a binary run as a user runs it, and its [`Run`] with assertions that say
 //!   what ran and what it printed.
+//! - [`hostile`]: the table of hostile command lines of issue 16 (exit code and message each),
+//!   and the bad files they name.
 //! - [`qemu`]: the `firmware/qemu` ELF and `qemu-system-arm` for the tests that need them.
 //!
 //! A crate's integration tests use it as a dev-dependency (`freedrop-tests = { path = ... }`);
@@ -17,6 +19,7 @@ use std::path::PathBuf;
 
 pub mod cli;
 pub mod firmware;
+pub mod hostile;
 pub mod link;
 pub mod qemu;
 pub mod source;
