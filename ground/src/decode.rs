@@ -42,6 +42,17 @@ pub enum DecodeError {
         /// Descriptions refused.
         count: u64,
     },
+    /// Sample sets arrived but no Description for them (it was lost): none could be put into
+    /// units.
+    #[error(
+        "{source_name}: nothing decoded — {sets} sample sets arrived without a self-description (it was lost before them), so none can be put into units"
+    )]
+    Undescribed {
+        /// Source.
+        source_name: String,
+        /// Sets that arrived undescribed.
+        sets: u64,
+    },
     /// Writing outputs failed.
     #[error("cannot write {path}: {error}")]
     Write {
@@ -420,6 +431,12 @@ pub fn decode_to_dir(source: &str, dir: &Path) -> Result<(Deframer, Assembly), D
             count: refused,
         });
     }
+    if a.undescribed_sets > 0 && a.segments.is_empty() {
+        return Err(DecodeError::Undescribed {
+            source_name: source.to_string(),
+            sets: a.undescribed_sets,
+        });
+    }
     write_outputs(dir, source, &d, &a)?;
     Ok((d, a))
 }
@@ -462,6 +479,10 @@ fn refused_descriptions(d: &Deframer, asm: &Assembly) -> String {
     match d.stats.rejected.get(BAD_DESCRIPTION) {
         Some(n) => format!(
             "{n} self-description(s) refused (a sample rate of 0, or a channel scale not a finite non-zero number); {} sample sets not put into units\n",
+            asm.undescribed_sets
+        ),
+        None if asm.undescribed_sets > 0 => format!(
+            "{} sample sets arrived without a self-description (it was lost before them): not put into units\n",
             asm.undescribed_sets
         ),
         None => String::new(),

@@ -246,3 +246,20 @@ fn descriptions_that_cannot_put_counts_into_units() {
             ));
     }
 }
+
+/// A capture whose only Description was lost (cut off with the first frame): its sample sets
+/// cannot be put into units — refused with exit 2, not "0 sample sets" and exit 0.
+#[test]
+fn sets_whose_description_was_lost_are_not_silently_dropped() {
+    let dir = tempfile::tempdir().unwrap();
+    let whole = common::capture();
+    let first = whole.iter().position(|&b| b == 0).unwrap();
+    let cap = dir.path().join("tail.bin");
+    std::fs::write(&cap, &whole[first + 1..]).unwrap();
+    let cap = cap.display().to_string();
+    let out = dir.path().join("o").display().to_string();
+    freedrop()
+        .run(["decode", &cap, "--out", &out])
+        .fails(2)
+        .says("sample sets arrived without a self-description (it was lost before them), so none can be put into units");
+}

@@ -133,7 +133,7 @@ pub fn sample_drop(
     for i in 0..n {
         if i > 0 {
             for _ in 0..steps_per_sample {
-                sim.step();
+                sim.advance()?;
             }
         }
         let x = sim.sample();

@@ -36,6 +36,18 @@ pub struct State {
     pub w: Vector3<f64>,
 }
 
+impl State {
+    /// Every component a finite number.
+    pub fn is_finite(&self) -> bool {
+        self.r
+            .iter()
+            .chain(&self.v)
+            .chain(&self.w)
+            .all(|x| x.is_finite())
+            && self.e.coords.iter().all(|x| x.is_finite())
+    }
+}
+
 /// Time derivatives of [`State`].
 #[derive(Clone, Copy, Debug)]
 pub struct Rates {

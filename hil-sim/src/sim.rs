@@ -28,6 +28,12 @@ pub enum SimError {
     /// More work than the limits allow ([`crate::limits`]).
     #[error("{0}")]
     TooLarge(String),
+    /// The integration left the finite numbers (a case the equations of motion cannot carry:
+    /// a body far outside the store's proportions, say): never written out as NaN rows.
+    #[error(
+        "the simulation diverged at t = {0} s (the state is no longer finite): the case is outside what the model can integrate"
+    )]
+    Diverged(f64),
     /// Something the case leaves out that the simulation needs.
     #[error("case {run}: {message}")]
     Incomplete {
@@ -231,6 +237,16 @@ impl Simulation {
             th <= p.release
         } else {
             th >= p.release
+        }
+    }
+
+    /// [`Simulation::step`], refusing to go on from a state that is no longer finite.
+    pub fn advance(&mut self) -> Result<(), SimError> {
+        self.step();
+        if self.state.is_finite() {
+            Ok(())
+        } else {
+            Err(SimError::Diverged(self.t))
         }
     }
 
@@ -528,7 +544,7 @@ pub fn run(case: &Case, every: Option<u64>, duration: Option<f64>) -> Result<Tra
     let mut phases = vec![];
     for i in 0..=n {
         if i > 0 {
-            sim.step();
+            sim.advance()?;
         }
         if i % every == 0 {
             let x = sim.sample();
@@ -548,4 +564,21 @@ pub fn run(case: &Case, every: Option<u64>, duration: Option<f64>) -> Result<Tra
         release_time,
         steps: sim.steps,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use freedrop_ground::case::builtin;
+
+    /// A state that is no longer finite stops the integration with an error, never NaN rows.
+    #[test]
+    fn a_state_that_is_no_longer_finite_is_refused() {
+        let mut sim = Simulation::new(&builtin("204").unwrap()).unwrap();
+        assert!(sim.advance().is_ok());
+        sim.state.w.x = f64::NAN;
+        let e = sim.advance().unwrap_err();
+        assert!(matches!(e, SimError::Diverged(t) if t > 0.0), "{e}");
+        assert!(e.to_string().contains("diverged"), "{e}");
+    }
 }

@@ -36,6 +36,13 @@ impl Grade {
             |s| s.to_string_lossy().into_owned(),
         );
         let g = Grade::from_toml(&text, &name).map_err(|e| format!("{}: {e}", path.display()))?;
+        if g.models.is_empty() {
+            // a grade of nothing would be the presets under another name
+            return Err(format!(
+                "{}: no [[MODEL]] table: a sensor grade names at least one part",
+                path.display()
+            ));
+        }
         case_ranges::check_models(&g.models, "MODEL").map_err(|e| {
             let line = case_ranges::locate(&text, &e).map(|o| line_column(&text, o).0);
             match line {

@@ -671,7 +671,7 @@ pub const FREEDROP_HIL: &[Row] = &[
     (
         "run --run 204 --dropout NaN:1 --out OUT",
         2,
-        "`NaN` must be a finite number ≥ 0",
+        "`NaN` must be a finite number from 0 to 10",
     ),
     (
         "run --run 204 --target bogus --out OUT",
@@ -745,17 +745,17 @@ pub const FREEDROP_HIL: &[Row] = &[
     (
         "film --run 204 --position-noise NaN",
         2,
-        "`NaN` must be a finite number ≥ 0",
+        "`NaN` must be a finite number from 0 to 20",
     ),
     (
         "film --run 204 --position-noise=-1",
         2,
-        "`-1` must be a finite number ≥ 0",
+        "`-1` must be a finite number from 0 to 20",
     ),
     (
         "film --run 204 --angle-noise inf",
         2,
-        "`inf` must be a finite number ≥ 0",
+        "`inf` must be a finite number from 0 to 90",
     ),
     (
         "film --run 204 --seed x",
@@ -836,6 +836,47 @@ pub const FREEDROP_HIL: &[Row] = &[
         "size --run 204 --sensors {dir}/adir --trials 1 --rates 400 --out OUT",
         2,
         "{dir}/adir: Is a directory",
+    ),
+    // found by the rows' author and the case fuzz target, refused since
+    (
+        "size --run 204 --sensors {dir}/empty.toml --trials 1 --rates 400 --out OUT",
+        2,
+        "{dir}/empty.toml: no [[MODEL]] table: a sensor grade names at least one part",
+    ),
+    (
+        "run --run 204 --dropout 0:1e300 --out OUT",
+        2,
+        "`1e300` must be a finite number greater than 0 and at most 10",
+    ),
+    (
+        "run --run 204 --dropout 0:0 --out OUT",
+        2,
+        "`0` must be a finite number greater than 0",
+    ),
+    (
+        "run --run 204 --target qemu --elf {dir}/garbage.bin --out OUT",
+        2,
+        "{dir}/garbage.bin is not a 32-bit ARM ELF",
+    ),
+    (
+        "film --run 204 --position-noise 1e300",
+        2,
+        "`1e300` must be a finite number from 0 to 20",
+    ),
+    (
+        "film --run 204 --angle-noise 91",
+        2,
+        "`91` must be a finite number from 0 to 90",
+    ),
+    (
+        "compare --run 302 --against 101 --span 1e9",
+        2,
+        "`1e9` must be a finite number greater than 0 and at most 10",
+    ),
+    (
+        "sim --case {dir}/wide-body.toml",
+        2,
+        "geometry: PROFILE: 200 is outside 0 to",
     ),
 ];
 
@@ -918,6 +959,20 @@ pub fn write_fixtures(dir: &Path) {
         assert!(run101.contains(from), "run101.toml has no `{from}`");
         write(name, run101.replacen(from, to, 1).as_bytes());
     }
+    // the case fuzz target's find: a body far wider than long simulated into NaN rows
+    let (shape, length) = ("SHAPE = \"TANK600\"", "LENGTH = 21.66625");
+    assert!(run101.contains(shape) && run101.contains(length));
+    let wide = run101
+        .lines()
+        .filter(|l| !l.starts_with(shape) && !l.starts_with(length))
+        .collect::<Vec<_>>()
+        .join("\n")
+        .replacen(
+            "[geometry]",
+            "[geometry]\nPROFILE = [[0.0, 0.0], [10.0, 200.0], [21.66625, 0.0]]",
+            1,
+        );
+    write("wide-body.toml", wide.as_bytes());
 }
 
 #[cfg(test)]

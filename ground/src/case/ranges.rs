@@ -130,6 +130,24 @@ fn body_length(case: &Case) -> (f64, &'static str) {
 /// Check every field of `case` against its range.
 pub fn check(case: &Case) -> Result<(), RangeError> {
     let (len, why) = body_length(case);
+    if let Some(g) = &case.geometry {
+        // a body of revolution no wider than it is long (l/d ≥ 1; the tank's is 7.97):
+        // far wider ones take the crossflow model beyond anything it was made for, and the
+        // integration diverges (found by the case fuzz target at a 200 ft radius)
+        let t = Table {
+            table: "geometry",
+            index: None,
+        };
+        for p in &g.profile {
+            t.within(
+                "PROFILE",
+                p[1],
+                0.0,
+                len / 2.0,
+                " ft (a radius: half the body length)",
+            )?;
+        }
+    }
     check_store(&case.store, case.flight.gg, len, why)?;
     let t = Table {
         table: "flight",
@@ -299,6 +317,19 @@ mod tests {
         };
         assert_eq!(locate(text, &m(1)), text.find("PART = \"B\""));
         assert_eq!(locate(text, &m(2)), None);
+    }
+
+    /// The case fuzz target's find: a 200 ft radius on a 21.7 ft body simulated into NaN.
+    #[test]
+    fn a_body_wider_than_long_is_refused() {
+        let mut c = builtin("101").unwrap();
+        let mut g = c.geometry.clone().expect("101 has Figure 2's tank");
+        let len = g.length();
+        g.profile = vec![[0.0, 0.0], [10.0, 200.0], [len, 0.0]];
+        c.geometry = Some(g);
+        let e = check(&c).unwrap_err();
+        assert_eq!((e.table.as_str(), e.key), ("geometry", "PROFILE"));
+        assert!(e.message.contains("200 is outside 0 to"), "{e}");
     }
 
     #[test]

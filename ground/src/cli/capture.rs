@@ -82,6 +82,7 @@ pub fn decode(a: DecodeArgs) -> Result<String, Failure> {
             e,
             DecodeError::NotACapture { .. }
                 | DecodeError::BadDescription { .. }
+                | DecodeError::Undescribed { .. }
                 | DecodeError::Read { .. }
         );
         Failure::new(usage, e.to_string())

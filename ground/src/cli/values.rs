@@ -2,7 +2,7 @@
 //! help states (exit 2 at parsing). The ranges are the limits of what the rest of the chain
 //! models or the hardware does; each is documented beside its option in `--help`, and the case
 //! file's share of them (Λ, Q'/Q, T'/T) in docs/case-file.md.
-use crate::case::quantity::{parse_in_range, parse_ratio};
+use crate::case::quantity::{parse_in_range, parse_positive, parse_ratio};
 
 /// Smallest scale factor Λ (a 1/1000-scale model: below that a store is smaller than the film
 /// can resolve and the scaled figures lose their meaning).
@@ -21,6 +21,58 @@ pub const SET_RATE_HZ: std::ops::RangeInclusive<i64> = 1..=100_000;
 pub const STATUS_MAX_S: f64 = 3600.0;
 /// Longest garbage burst at release, s.
 pub const BURST_MAX_S: f64 = 10.0;
+
+/// Latest start and longest length of a link dropout (`run --dropout START:DURATION`), s:
+/// longer than any drop at either scale.
+pub const DROPOUT_MAX_S: f64 = 10.0;
+/// Largest film reading error (`film --position-noise`), ft: a store's own length at full
+/// scale (the report's readers: 0.005 ft).
+pub const POSITION_NOISE_MAX_FT: f64 = 20.0;
+/// Largest film reading error (`film --angle-noise`), degrees (the report's readers: 0.25°).
+pub const ANGLE_NOISE_MAX_DEG: f64 = 90.0;
+/// Longest comparison span (`compare --span`), s: the runs' simulated time is at most 10 s
+/// at the output scale of the report's runs.
+pub const SPAN_MAX_S: f64 = 10.0;
+
+/// `--dropout START:DURATION`: START 0 to [`DROPOUT_MAX_S`], DURATION greater than 0 and at
+/// most [`DROPOUT_MAX_S`] s.
+pub fn dropout(s: &str) -> Result<(f64, f64), String> {
+    let (a, b) = s
+        .split_once(':')
+        .ok_or_else(|| format!("`{s}` is not START:DURATION"))?;
+    Ok((
+        parse_in_range(a, 0.0, DROPOUT_MAX_S)?,
+        positive_at_most(b, DROPOUT_MAX_S)?,
+    ))
+}
+
+/// A finite number greater than 0 and at most `max`.
+fn positive_at_most(s: &str, max: f64) -> Result<f64, String> {
+    let x = parse_positive(s)?;
+    if x <= max {
+        Ok(x)
+    } else {
+        Err(format!(
+            "`{}` must be a finite number greater than 0 and at most {max}",
+            s.trim()
+        ))
+    }
+}
+
+/// `--position-noise`: ft, 0 to [`POSITION_NOISE_MAX_FT`].
+pub fn position_noise(s: &str) -> Result<f64, String> {
+    parse_in_range(s, 0.0, POSITION_NOISE_MAX_FT)
+}
+
+/// `--angle-noise`: degrees, 0 to [`ANGLE_NOISE_MAX_DEG`].
+pub fn angle_noise(s: &str) -> Result<f64, String> {
+    parse_in_range(s, 0.0, ANGLE_NOISE_MAX_DEG)
+}
+
+/// `--span`: s, greater than 0 and at most [`SPAN_MAX_S`].
+pub fn span(s: &str) -> Result<f64, String> {
+    positive_at_most(s, SPAN_MAX_S)
+}
 
 /// Range of a reduction filter's half-width (`--rate-window`, `--accel-window`), s: from 10 µs
 /// (a tenth of a sample at the fastest rate) to 1 s (longer than any drop).
@@ -71,6 +123,21 @@ pub fn burst(s: &str) -> Result<f64, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn link_film_and_comparison_values_are_bounded() {
+        assert_eq!(dropout("0.1:0.05"), Ok((0.1, 0.05)));
+        for bad in ["0:1e300", "1e300:1", "0:0", "-1:1", "0:NaN", "1"] {
+            assert!(dropout(bad).is_err(), "{bad}");
+        }
+        assert_eq!(position_noise("0.005"), Ok(0.005));
+        assert!(position_noise("1e300").is_err());
+        assert!(angle_noise("91").is_err());
+        assert_eq!(span("0.5"), Ok(0.5));
+        for bad in ["0", "1e9", "NaN", "-1"] {
+            assert!(span(bad).is_err(), "{bad}");
+        }
+    }
 
     #[test]
     fn documented_ranges() {

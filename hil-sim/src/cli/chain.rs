@@ -7,7 +7,6 @@ use crate::run::{RunConfig, RunError, Target, run_remote};
 use crate::run_dir::write_run_dir;
 use clap::Args;
 use freedrop_ground::case::CaseArgs;
-use freedrop_ground::case::quantity::{parse_non_negative, parse_positive};
 use freedrop_shared::wire::Encoding;
 use std::path::PathBuf;
 
@@ -54,14 +53,6 @@ fn target_arg(s: &str) -> Result<TargetArg, String> {
     }
 }
 
-/// `--dropout START:DURATION`.
-fn dropout(s: &str) -> Result<(f64, f64), String> {
-    let (a, b) = s
-        .split_once(':')
-        .ok_or_else(|| format!("`{s}` is not START:DURATION"))?;
-    Ok((parse_non_negative(a)?, parse_positive(b)?))
-}
-
 /// `freedrop-hil run`'s arguments.
 #[derive(Args)]
 #[command(mut_arg("run", |a| a.help("Built-in case by Table 1 run number (use the 200-series model-scale runs)")))]
@@ -94,8 +85,8 @@ pub struct RunArgs {
     /// Garbage burst at release, s (the burn-bolt arc), 0 to 10.
     #[arg(long, default_value = "0", value_parser = freedrop_ground::cli::values::burst, allow_hyphen_values = true)]
     pub burst: f64,
-    /// A link dropout START:DURATION, s (repeatable).
-    #[arg(long, value_parser = dropout)]
+    /// A link dropout START:DURATION, s (repeatable; START 0 to 10, DURATION above 0, at most 10).
+    #[arg(long, value_parser = freedrop_ground::cli::values::dropout)]
     pub dropout: Vec<(f64, f64)>,
     /// After the drop, ask the firmware to replay every gap.
     #[arg(long)]
@@ -124,6 +115,20 @@ fn target(a: &RunArgs) -> Result<Target, Failure> {
             if !elf.is_file() {
                 return Err(Failure::usage(format!(
                     "no QEMU firmware at {}: build it with `cd firmware/qemu && cargo build --release`, or pass --elf",
+                    elf.display()
+                )));
+            }
+            // a 32-bit little-endian ARM ELF (e_ident, e_machine 40), read up front: anything
+            // else would only fail after QEMU's own timeout
+            let mut head = [0u8; 20];
+            let is_arm_elf = std::fs::File::open(&elf)
+                .and_then(|mut f| std::io::Read::read_exact(&mut f, &mut head))
+                .is_ok()
+                && head.starts_with(b"\x7fELF\x01\x01")
+                && head.get(18..20) == Some(&[40, 0][..]);
+            if !is_arm_elf {
+                return Err(Failure::usage(format!(
+                    "{} is not a 32-bit ARM ELF (the firmware/qemu build): build it with `cd firmware/qemu && cargo build --release`",
                     elf.display()
                 )));
             }
@@ -207,8 +212,5 @@ mod tests {
                 .contains("two ports")
         );
         assert!(target_arg("board").unwrap_err().contains("expected inproc"));
-        assert_eq!(dropout("0.1:0.02"), Ok((0.1, 0.02)));
-        assert!(dropout("0.1").is_err());
-        assert!(dropout("-1:0.02").is_err());
     }
 }

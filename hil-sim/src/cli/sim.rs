@@ -9,7 +9,7 @@ use crate::truth::truth_csv;
 use clap::Args;
 use freedrop_ground::case::CaseArgs;
 use freedrop_ground::case::builtin;
-use freedrop_ground::case::quantity::{parse_non_negative, parse_positive};
+use freedrop_ground::case::quantity::parse_positive;
 use std::path::PathBuf;
 
 /// `freedrop-hil sim`'s arguments.
@@ -46,8 +46,9 @@ pub struct CompareArgs {
     /// The reference run (e.g. 101).
     #[arg(long)]
     pub against: String,
-    /// Span from release, s (at the output scale), for each comparison; repeat for several.
-    #[arg(long, value_parser = parse_positive, default_values = ["0.5", "1.0"])]
+    /// Span from release, s (at the output scale), for each comparison; repeat for several
+    /// (above 0, at most 10).
+    #[arg(long, value_parser = freedrop_ground::cli::values::span, default_values = ["0.5", "1.0"])]
     pub span: Vec<f64>,
 }
 
@@ -60,11 +61,11 @@ pub struct FilmArgs {
     /// Frames per second (the report's cameras: 400; greater than 0, at most 100000).
     #[arg(long, default_value = "400", value_parser = parse_fps)]
     pub fps: f64,
-    /// Reading error of each position, one operator, standard deviation, ft.
-    #[arg(long, default_value = "0", value_parser = parse_non_negative, value_name = "FT")]
+    /// Reading error of each position, one operator, standard deviation, ft (0 to 20).
+    #[arg(long, default_value = "0", value_parser = freedrop_ground::cli::values::position_noise, value_name = "FT")]
     pub position_noise: f64,
-    /// Reading error of each angle, one operator, standard deviation, degrees.
-    #[arg(long, default_value = "0", value_parser = parse_non_negative, value_name = "DEG")]
+    /// Reading error of each angle, one operator, standard deviation, degrees (0 to 90).
+    #[arg(long, default_value = "0", value_parser = freedrop_ground::cli::values::angle_noise, value_name = "DEG")]
     pub angle_noise: f64,
     /// Seed of the reading errors.
     #[arg(long, default_value = "1")]
