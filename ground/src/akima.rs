@@ -13,6 +13,11 @@
 //! end cubics.
 use thiserror::Error;
 
+/// Consecutive pairs `(s[i], s[i + 1])`.
+fn pairs(s: &[f64]) -> impl Iterator<Item = (f64, f64)> + '_ {
+    s.iter().copied().zip(s.iter().copied().skip(1))
+}
+
 /// Why a spline cannot be made.
 #[derive(Debug, Error, PartialEq)]
 #[non_exhaustive]
@@ -60,17 +65,21 @@ impl Akima {
                 return Err(AkimaError::NotFinite(i));
             }
         }
-        for i in 1..n {
-            if x[i] <= x[i - 1] {
-                return Err(AkimaError::NotIncreasing(i, x[i], x[i - 1]));
+        for (i, (a, b)) in pairs(x).enumerate() {
+            if b <= a {
+                return Err(AkimaError::NotIncreasing(i + 1, b, a));
             }
         }
-        let dx: Vec<f64> = x.windows(2).map(|w| w[1] - w[0]).collect();
-        let m: Vec<f64> = (0..n - 1).map(|i| (y[i + 1] - y[i]) / dx[i]).collect();
+        let dx: Vec<f64> = pairs(x).map(|(a, b)| b - a).collect();
+        let m: Vec<f64> = pairs(y).zip(&dx).map(|((a, b), h)| (b - a) / h).collect();
         // chord slopes extended by two at each end (Akima 1970, his equation 8); with a single interval the
         // extension repeats its slope
-        let (m0, m1) = (m[0], if n > 2 { m[1] } else { m[0] });
-        let (ml, ml1) = (m[n - 2], if n > 2 { m[n - 3] } else { m[n - 2] });
+        let ((&m0, after), (&ml, before)) = m
+            .split_first()
+            .zip(m.split_last())
+            .ok_or(AkimaError::TooFew(n))?;
+        let m1 = after.first().copied().unwrap_or(m0);
+        let ml1 = before.last().copied().unwrap_or(ml);
         let mm = 2.0 * m0 - m1;
         let mmm = 2.0 * mm - m0;
         let mp = 2.0 * ml - ml1;
@@ -81,59 +90,64 @@ impl Akima {
         ext.extend_from_slice(&m);
         ext.push(mp);
         ext.push(mpp);
-        // the weights |m(i+1) − m(i)| and |m(i−1) − m(i−2)| (Akima 1970, his equation 1)
-        let dm: Vec<f64> = ext.windows(2).map(|w| (w[1] - w[0]).abs()).collect();
-        let f12: Vec<f64> = (0..n).map(|i| dm[i + 2] + dm[i]).collect();
+        // the weights |m(i+1) − m(i)| and |m(i−1) − m(i−2)| (Akima 1970, his equation 1); point i
+        // has f1 = dm[i + 2], f2 = dm[i] and the central chords ext[i + 1], ext[i + 2]
+        let dm: Vec<f64> = pairs(&ext).map(|(a, b)| (b - a).abs()).collect();
+        let f12: Vec<f64> = dm.iter().zip(dm.iter().skip(2)).map(|(f2, f1)| f1 + f2).collect();
         let big = f12.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        let t: Vec<f64> = (0..n)
-            .map(|i| {
-                let (f1, f2) = (dm[i + 2], dm[i]);
-                if f12[i] > 1e-9 * big {
-                    (f1 * ext[i + 1] + f2 * ext[i + 2]) / f12[i]
+        let t: Vec<f64> = dm
+            .iter()
+            .zip(dm.iter().skip(2))
+            .zip(pairs(&ext).skip(1))
+            .zip(&f12)
+            .map(|(((&f2, &f1), (e1, e2)), &f12)| {
+                if f12 > 1e-9 * big {
+                    (f1 * e1 + f2 * e2) / f12
                 } else {
-                    0.5 * (ext[i + 1] + ext[i + 2])
+                    0.5 * (e1 + e2)
                 }
             })
             .collect();
         // Hermite cubic per interval (Akima 1970, his equations 2–4)
-        let c = (0..n - 1)
-            .map(|i| {
-                let h = dx[i];
-                let q = (t[i] + t[i + 1] - 2.0 * m[i]) / h;
-                [q / h, (m[i] - t[i]) / h - q, t[i], y[i]]
+        let c = dx
+            .iter()
+            .zip(&m)
+            .zip(pairs(&t))
+            .zip(y)
+            .map(|(((&h, &mi), (ti, ti1)), &yi)| {
+                let q = (ti + ti1 - 2.0 * mi) / h;
+                [q / h, (mi - ti) / h - q, ti, yi]
             })
             .collect();
         Ok(Akima { x: x.to_vec(), c })
     }
 
-    /// The interval holding `x` (the first or last outside the points) and the offset in it.
-    fn locate(&self, x: f64) -> (usize, f64) {
-        let last = self.c.len() - 1;
-        let i = match self.x.partition_point(|&xi| xi <= x) {
-            0 => 0,
-            k => (k - 1).min(last),
-        };
-        (i, x - self.x[i])
+    /// The cubic of the interval holding `x` (the first or last outside the points) and the
+    /// offset in it; `new` makes at least one interval, so the NaN fallback is never taken.
+    fn locate(&self, x: f64) -> ([f64; 4], f64) {
+        let k = self.x.partition_point(|&xi| xi <= x);
+        let i = k.saturating_sub(1).min(self.c.len().saturating_sub(1));
+        match (self.c.get(i), self.x.get(i)) {
+            (Some(&c), Some(&xi)) => (c, x - xi),
+            _ => ([f64::NAN; 4], f64::NAN),
+        }
     }
 
     /// The value at `x`.
     pub fn value(&self, x: f64) -> f64 {
-        let (i, s) = self.locate(x);
-        let [a, b, c, d] = self.c[i];
+        let ([a, b, c, d], s) = self.locate(x);
         ((a * s + b) * s + c) * s + d
     }
 
     /// The first derivative at `x`.
     pub fn derivative(&self, x: f64) -> f64 {
-        let (i, s) = self.locate(x);
-        let [a, b, c, _] = self.c[i];
+        let ([a, b, c, _], s) = self.locate(x);
         (3.0 * a * s + 2.0 * b) * s + c
     }
 
     /// The second derivative at `x` (piecewise linear; it jumps at the points).
     pub fn second_derivative(&self, x: f64) -> f64 {
-        let (i, s) = self.locate(x);
-        let [a, b, _, _] = self.c[i];
+        let ([a, b, _, _], s) = self.locate(x);
         6.0 * a * s + 2.0 * b
     }
 

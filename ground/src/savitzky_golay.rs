@@ -89,6 +89,7 @@ impl Weights {
 /// The window `[a, b)` about sample `i` of `n` at times `t`.
 fn window(t: &[f64], w: Window, i: usize, cursor: &mut (usize, usize)) -> (usize, usize) {
     let n = t.len();
+    let ti = t.get(i).copied().unwrap_or(f64::NAN);
     match w {
         Window::Points(w) => {
             if n <= w {
@@ -99,10 +100,10 @@ fn window(t: &[f64], w: Window, i: usize, cursor: &mut (usize, usize)) -> (usize
         }
         Window::HalfWidth(half) => {
             let (lo, hi) = cursor;
-            while *lo < n && t[*lo] < t[i] - half {
+            while t.get(*lo).is_some_and(|&x| x < ti - half) {
                 *lo += 1;
             }
-            while *hi < n && t[*hi] <= t[i] + half {
+            while t.get(*hi).is_some_and(|&x| x <= ti + half) {
                 *hi += 1;
             }
             // at least five points, moving the window inside the record at its ends
@@ -123,7 +124,7 @@ fn window(t: &[f64], w: Window, i: usize, cursor: &mut (usize, usize)) -> (usize
 /// samples) the value is the sample's own and the derivatives zero.
 pub fn savitzky_golay(t: &[f64], y: &[f64], w: Window) -> Smoothed {
     let n = t.len().min(y.len());
-    let (t, y) = (&t[..n], &y[..n]);
+    let (t, y) = (t.get(..n).unwrap_or(&[]), y.get(..n).unwrap_or(&[]));
     let mut out = Smoothed {
         value: Vec::with_capacity(n),
         first: Vec::with_capacity(n),
@@ -132,20 +133,22 @@ pub fn savitzky_golay(t: &[f64], y: &[f64], w: Window) -> Smoothed {
     // evenly spaced windows' weights, by shape (samples before, after)
     let mut even: HashMap<(usize, usize), Option<Weights>> = HashMap::new();
     let mut cursor = (0, 0);
-    for i in 0..n {
+    for (i, (&ti, &yi)) in t.iter().zip(y).enumerate() {
+        // `window` keeps a ≤ i < b ≤ n; an empty window would fall to the sample's own value
         let (a, b) = window(t, w, i, &mut cursor);
-        let (ts, ys) = (&t[a..b], &y[a..b]);
+        let (ts, ys) = (t.get(a..b).unwrap_or(&[]), y.get(a..b).unwrap_or(&[]));
         // the window's mean spacing, and whether the samples sit on its grid
-        let h = if b - a > 1 {
-            (ts[b - a - 1] - ts[0]) / (b - a - 1) as f64
-        } else {
-            0.0
+        let (h, t0) = match (ts.first(), ts.last()) {
+            (Some(&first), Some(&last)) if ts.len() > 1 => {
+                ((last - first) / (ts.len() - 1) as f64, first)
+            }
+            _ => (0.0, 0.0),
         };
         let on_grid = h > 0.0
             && ts
                 .iter()
                 .enumerate()
-                .all(|(k, &tk)| ((tk - ts[0]) / h - k as f64).abs() <= 1e-9);
+                .all(|(k, &tk)| ((tk - t0) / h - k as f64).abs() <= 1e-9);
         let own;
         let (wt, scale) = if on_grid {
             let shape = (i - a, b - 1 - i);
@@ -156,7 +159,7 @@ pub fn savitzky_golay(t: &[f64], y: &[f64], w: Window) -> Smoothed {
                 h,
             )
         } else {
-            let s: Vec<f64> = ts.iter().map(|&tk| tk - t[i]).collect();
+            let s: Vec<f64> = ts.iter().map(|&tk| tk - ti).collect();
             own = Weights::at_offsets(&s);
             (own.as_ref(), 1.0)
         };
@@ -168,7 +171,7 @@ pub fn savitzky_golay(t: &[f64], y: &[f64], w: Window) -> Smoothed {
                 out.second.push(dot(&wt.second) / (scale * scale));
             }
             None => {
-                out.value.push(y[i]);
+                out.value.push(yi);
                 out.first.push(0.0);
                 out.second.push(0.0);
             }

@@ -50,7 +50,7 @@ pub(super) fn reduce_frames(
         })
         .unzip();
     Reduced {
-        release_time: release.map(|k| t[k]),
+        release_time: release.and_then(|k| t.get(k).copied()),
         rows,
         phases,
         spikes: [0; 6],
@@ -111,7 +111,9 @@ pub(super) fn reduce_frame(
         (col::DPBBI, [f.dw.x, f.dw.y, f.dw.z]),
     ];
     for (at, v) in triples {
-        row[at..at + 3].copy_from_slice(&v);
+        if let Some(dst) = row.get_mut(at..at + 3) {
+            dst.copy_from_slice(&v);
+        }
     }
     row[col::E0BI..=col::E3BI].copy_from_slice(&f.e);
     row[col::ALPHAS] = ad.alphas.to_degrees();

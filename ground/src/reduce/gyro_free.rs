@@ -64,20 +64,24 @@ pub(super) fn kinematics(t: &[f64], f6: &[[f64; 6]], pts: &[Vector3<f64>; 4]) ->
         );
         Vector3::new(lr.x, nt.y, nt.z)
     };
-    for k in 0..n {
-        if k > 0 {
+    // at the cg's station: linear in x between nose and tail (Eq. 20 is linear in r)
+    let at0 = |a_n: f64, a_t: f64| (a_n * (-pt.x) + a_t * pn.x) / dx;
+    let mut last: Option<(f64, Vector3<f64>, Vector3<f64>)> = None;
+    let rows = t.iter().zip(f6).zip(w.iter_mut().zip(dw.iter_mut()));
+    for (((&tk, f), (wk, dwk)), gak) in rows.zip(ga.iter_mut()) {
+        match last {
             // trapezoid, the centripetal terms from the predicted rate
-            let dt = t[k] - t[k - 1];
-            let pred = w[k - 1] + dw[k - 1] * dt;
-            dw[k] = angular(&f6[k], &pred);
-            w[k] = w[k - 1] + (dw[k - 1] + dw[k]) * (0.5 * dt);
-        } else {
-            dw[0] = angular(&f6[0], &Vector3::zeros());
+            Some((t0, w0, dw0)) => {
+                let dt = tk - t0;
+                let pred = w0 + dw0 * dt;
+                *dwk = angular(f, &pred);
+                *wk = w0 + (dw0 + *dwk) * (0.5 * dt);
+            }
+            None => *dwk = angular(f, &Vector3::zeros()),
         }
-        let f = &f6[k];
-        // at the cg's station: linear in x between nose and tail (Eq. 20 is linear in r)
-        let at0 = |a_n: f64, a_t: f64| (a_n * (-pt.x) + a_t * pn.x) / dx;
-        ga[k] = Vector3::new(0.0, at0(f[0], f[2]), 0.5 * (f[4] + f[5]));
+        last = Some((tk, *wk, *dwk));
+        let [f0, _, f2, _, f4, f5] = *f;
+        *gak = Vector3::new(0.0, at0(f0, f2), 0.5 * (f4 + f5));
     }
     Kinematics { w, dw, ga }
 }

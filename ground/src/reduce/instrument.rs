@@ -64,12 +64,16 @@ fn fill(
     out: &mut [Vector3<f64>],
     d: Option<&mut [Vector3<f64>]>,
 ) {
-    let s = savitzky_golay(&t[lo..hi], &y[lo..hi], Window::HalfWidth(half));
-    for (o, v) in out[lo..hi].iter_mut().zip(&s.value) {
+    // pieces are sub-ranges of the record (`0..n`, or split at the release `0 < rk < n`)
+    let (Some(ts), Some(ys), Some(out)) = (t.get(lo..hi), y.get(lo..hi), out.get_mut(lo..hi)) else {
+        return;
+    };
+    let s = savitzky_golay(ts, ys, Window::HalfWidth(half));
+    for (o, v) in out.iter_mut().zip(&s.value) {
         o[a] = *v;
     }
-    if let Some(d) = d {
-        for (o, v) in d[lo..hi].iter_mut().zip(&s.first) {
+    if let Some(d) = d.and_then(|d| d.get_mut(lo..hi)) {
+        for (o, v) in d.iter_mut().zip(&s.first) {
             o[a] = *v;
         }
     }

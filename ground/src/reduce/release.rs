@@ -17,9 +17,11 @@ pub(super) fn from_positions(
     threshold: f64,
 ) -> Option<usize> {
     // (XBBH… is the cg seen from the pivot: the pivot is at r − TRNBIᵀ·r_bbh)
-    let pivot = |k: usize| r[k] - trn[k].transpose() * r_bbh;
-    let socket = pivot(0);
-    (0..r.len()).find(|&k| (pivot(k) - socket).norm() > threshold)
+    let pivot = |r: &Vector3<f64>, trn: &Matrix3<f64>| r - trn.transpose() * r_bbh;
+    let socket = r.first().zip(trn.first()).map(|(r, trn)| pivot(r, trn))?;
+    r.iter()
+        .zip(trn)
+        .position(|(r, trn)| (pivot(r, trn) - socket).norm() > threshold)
 }
 
 /// The instrument path's release: on the pivot the pivot point does not move, so its
@@ -40,15 +42,16 @@ pub(super) fn from_accelerations(
     let Kinematics { w, dw, ga } = kin;
     let n = t.len();
     let limit = limit_g * G0;
-    let mut since: Option<usize> = None;
-    for k in 0..n {
-        let ga_p = transfer_to_point(&ga[k], &w[k], &dw[k], &(-r_bbh));
-        let trnbi = trn_from_euler_parameters(&e[k]);
+    let mut since: Option<(usize, f64)> = None;
+    let samples = t.iter().zip(ga).zip(w.iter().zip(dw)).zip(e);
+    for (k, (((&tk, ga), (w, dw)), e)) in samples.enumerate() {
+        let ga_p = transfer_to_point(ga, w, dw, &(-r_bbh));
+        let trnbi = trn_from_euler_parameters(e);
         if (ga_p * G0 + trnbi * g_i).norm() > limit {
-            let s0 = *since.get_or_insert(k);
-            if t[k] - t[s0] >= 0.001 && k - s0 >= 2 {
+            let (s0, ts0) = *since.get_or_insert((k, tk));
+            if tk - ts0 >= 0.001 && k - s0 >= 2 {
                 // the filter saw the step up to a half window early
-                let at = t[s0] + lead;
+                let at = ts0 + lead;
                 return Some(t.partition_point(|&x| x < at).min(n - 1));
             }
         } else {
