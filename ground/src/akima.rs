@@ -93,7 +93,11 @@ impl Akima {
         // the weights |m(i+1) − m(i)| and |m(i−1) − m(i−2)| (Akima 1970, his equation 1); point i
         // has f1 = dm[i + 2], f2 = dm[i] and the central chords ext[i + 1], ext[i + 2]
         let dm: Vec<f64> = pairs(&ext).map(|(a, b)| (b - a).abs()).collect();
-        let f12: Vec<f64> = dm.iter().zip(dm.iter().skip(2)).map(|(f2, f1)| f1 + f2).collect();
+        let f12: Vec<f64> = dm
+            .iter()
+            .zip(dm.iter().skip(2))
+            .map(|(f2, f1)| f1 + f2)
+            .collect();
         let big = f12.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         let t: Vec<f64> = dm
             .iter()

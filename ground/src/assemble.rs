@@ -194,7 +194,10 @@ impl Assembly {
                 .push((first, time_us, counts.to_vec(), channels, replay));
             return;
         };
-        let seg = &mut self.segments[si];
+        // `segment_for` gives an index into `segments`
+        let Some(seg) = self.segments.get_mut(si) else {
+            return;
+        };
         if channels != seg.description.channels.len() || channels == 0 {
             self.mismatched_blocks += 1;
             return;
@@ -214,7 +217,9 @@ impl Assembly {
             self.jumps += 1;
             return self.add_samples(first, time_us, counts, channels, replay, unsent);
         }
-        let seg = &mut self.segments[si];
+        let Some(seg) = self.segments.get_mut(si) else {
+            return;
+        };
         seg.insert(start, counts, n, replay);
         seg.block_times.entry(start).or_insert(time_us);
         let end = start + n as u64 - 1;
@@ -283,7 +288,9 @@ impl Assembly {
                     self.current = None;
                 }
                 let seg = self.current;
-                let last = seg.and_then(|i| self.segments[i].last_index);
+                let last = seg
+                    .and_then(|i| self.segments.get(i))
+                    .and_then(|s| s.last_index);
                 let sample = unwrap(*sample, last);
                 let e = EventRecord {
                     epoch: self.epoch,
@@ -382,17 +389,17 @@ impl Segment {
             self.present.resize(end, false);
             self.counts.resize(end * c, 0);
         }
-        for (i, set) in counts.chunks_exact(c).enumerate().take(n) {
-            let k = (start - self.base) as usize + i;
-            let slot = &mut self.counts[k * c..(k + 1) * c];
-            if self.present[k] {
+        let slots = self.counts.chunks_exact_mut(c).zip(self.present.iter_mut());
+        let slots = slots.skip((start - self.base) as usize);
+        for ((slot, present), set) in slots.zip(counts.chunks_exact(c).take(n)) {
+            if *present {
                 self.duplicates += 1;
                 if slot != set {
                     self.conflicts += 1;
                 }
             } else {
                 slot.copy_from_slice(set);
-                self.present[k] = true;
+                *present = true;
                 self.received += 1;
                 if replay {
                     self.replayed_sets += 1;

@@ -83,12 +83,18 @@ pub fn read_columns(
             col.push(match cells {
                 Cells::NanIfEmpty if s.is_empty() => f64::NAN,
                 Cells::NanIfEmpty => v.ok_or_else(|| {
-                    bad(Some(line), format!("{} = `{s}` is not a number", &head[i]))
+                    bad(
+                        Some(line),
+                        format!("{} = `{s}` is not a number", head.get(i).unwrap_or("?")),
+                    )
                 })?,
                 Cells::Finite(_) => v.filter(|x| x.is_finite()).ok_or_else(|| {
                     bad(
                         Some(line),
-                        format!("{} = `{s}` is not a finite number", &head[i]),
+                        format!(
+                            "{} = `{s}` is not a finite number",
+                            head.get(i).unwrap_or("?")
+                        ),
                     )
                 })?,
             });
@@ -101,7 +107,10 @@ pub fn read_columns(
         }
     }
     Ok(Columns {
-        names: idx.iter().map(|&i| head[i].to_string()).collect(),
+        names: idx
+            .iter()
+            .map(|&i| head.get(i).unwrap_or("?").to_string())
+            .collect(),
         cols,
     })
 }

@@ -232,8 +232,8 @@ fn decode_piece(piece: &[u8]) -> Result<(u32, u64, Content), &'static str> {
 fn cobs_starts(piece: &[u8]) -> impl Iterator<Item = usize> + '_ {
     (1..piece.len()).filter(move |&i| {
         let mut j = i;
-        while j < piece.len() {
-            let code = usize::from(piece[j]);
+        while let Some(&b) = piece.get(j) {
+            let code = usize::from(b);
             if code == 0 {
                 return false;
             }
@@ -341,7 +341,9 @@ impl Deframer {
     fn recover(&mut self, piece: &[u8], offset: u64, out: &mut Vec<Item>) -> Option<usize> {
         let lo = piece.len().saturating_sub(MAX_FRAME);
         for i in cobs_starts(piece).filter(|&i| i >= lo) {
-            if let Ok((seq, time_us, content)) = decode_piece(&piece[i..]) {
+            if let Some(tail) = piece.get(i..)
+                && let Ok((seq, time_us, content)) = decode_piece(tail)
+            {
                 self.stats.frames_good += 1;
                 self.stats.frames_recovered += 1;
                 out.push(Item::Good(Good {
@@ -371,7 +373,8 @@ impl Deframer {
             self.seen_delimiter = true;
             let offset = self.pending_offset;
             let mut piece = std::mem::take(&mut self.pending);
-            piece.extend_from_slice(&bytes[start..i]);
+            // start ≤ i: `start` is one past an earlier delimiter
+            piece.extend_from_slice(bytes.get(start..i).unwrap_or(&[]));
             let mut items = vec![];
             self.piece(&piece, offset, first, &mut items);
             // a recovered frame follows the rejected head in the stream
@@ -383,7 +386,8 @@ impl Deframer {
             self.pending_offset = offset + piece.len() as u64 + 1;
             start = i + 1;
         }
-        self.pending.extend_from_slice(&bytes[start..]);
+        self.pending
+            .extend_from_slice(bytes.get(start..).unwrap_or(&[]));
         if self.pending.len() > 2 * MAX_FRAME {
             // no delimiter for far too long: give up the oldest bytes
             let drop = self.pending.len() - MAX_FRAME;

@@ -81,7 +81,8 @@ impl Table {
         self.names
             .iter()
             .position(|n| n == name)
-            .map(|i| self.cols[i].as_slice())
+            .and_then(|i| self.cols.get(i))
+            .map(Vec::as_slice)
     }
 }
 
@@ -423,14 +424,15 @@ pub fn report(dir: &Path, compare: &[PathBuf], scale: Scale) -> Result<Vec<PathB
         && let Ok(j) = serde_json::from_str::<serde_json::Value>(&text)
     {
         md += "## Link\n\n| sets sent | received | lost | replayed | link use | bits flipped |\n|---|---|---|---|---|---|\n";
+        let field = |key: &str| j.get(key).cloned().unwrap_or_default();
         md += &format!(
             "| {} | {} | {} | {} | {:.1} % | {} |\n\n",
-            j["sets_sent"],
-            j["sets_received"],
-            j["sets_lost"],
-            j["sets_replayed"],
-            j["link_usage_percent"].as_f64().unwrap_or(f64::NAN),
-            j["bits_flipped"]
+            field("sets_sent"),
+            field("sets_received"),
+            field("sets_lost"),
+            field("sets_replayed"),
+            field("link_usage_percent").as_f64().unwrap_or(f64::NAN),
+            field("bits_flipped")
         );
     }
     // accuracy of the reduction against the truth

@@ -291,7 +291,7 @@ pub fn to_table(labels: &[String], cases: &[Vec<Row>], units: UnitSystem) -> Str
         return String::new();
     };
     let mut names: Vec<&Row> = first.iter().collect();
-    for rows in &cases[1..] {
+    for rows in cases.iter().skip(1) {
         for r in rows {
             if !names.iter().any(|n| n.name == r.name) {
                 names.push(r);

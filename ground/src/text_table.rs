@@ -74,8 +74,8 @@ impl Table {
                 .iter()
                 .enumerate()
                 .map(|(i, cell)| match column(i).align {
-                    Align::Left => format!("{cell:<w$}", w = widths[i]),
-                    Align::Right => format!("{cell:>w$}", w = widths[i]),
+                    Align::Left => format!("{cell:<w$}", w = widths.get(i).copied().unwrap_or(0)),
+                    Align::Right => format!("{cell:>w$}", w = widths.get(i).copied().unwrap_or(0)),
                 })
                 .collect();
             out.push_str(cells.join(self.separator).trim_end());

@@ -68,6 +68,7 @@ impl Geometry {
         if self.profile.len() < 2 {
             return Err("geometry PROFILE needs at least two [station, radius] points".into());
         }
+        let mut prev: Option<f64> = None;
         for (i, p) in self.profile.iter().enumerate() {
             if !p.iter().all(|x| x.is_finite()) || p[1] < 0.0 {
                 return Err(format!(
@@ -75,14 +76,15 @@ impl Geometry {
                     i + 1
                 ));
             }
-            if i > 0 && p[0] < self.profile[i - 1][0] {
+            if prev.is_some_and(|station| p[0] < station) {
                 return Err(format!(
                     "geometry PROFILE point {}: stations must not decrease",
                     i + 1
                 ));
             }
+            prev = Some(p[0]);
         }
-        if self.profile[0][0] != 0.0 {
+        if self.profile.first().is_none_or(|p| p[0] != 0.0) {
             return Err("geometry PROFILE must start at the nose, station 0".into());
         }
         if self.profile.iter().all(|p| p[1] == 0.0) || self.length() <= 0.0 {

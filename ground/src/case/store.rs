@@ -202,6 +202,7 @@ impl Ejector {
         let Some(first) = self.law.first() else {
             return Err("ejector LAW has no segments".into());
         };
+        let mut prev: Option<f64> = None;
         for (i, s) in self.law.iter().enumerate() {
             if ![s.from, s.to, s.f0, s.slope].iter().all(|x| x.is_finite()) {
                 return Err(format!(
@@ -217,14 +218,16 @@ impl Ejector {
                     s.from
                 ));
             }
-            if i > 0 && (s.from - self.law[i - 1].to).abs() > 1e-9 * self.stroke {
+            if let Some(to) = prev
+                && (s.from - to).abs() > 1e-9 * self.stroke
+            {
                 return Err(format!(
-                    "ejector LAW segment {}: FROM ({}) must equal the previous segment's TO ({})",
+                    "ejector LAW segment {}: FROM ({}) must equal the previous segment's TO ({to})",
                     i + 1,
                     s.from,
-                    self.law[i - 1].to
                 ));
             }
+            prev = Some(s.to);
         }
         if first.from.abs() > 1e-9 * self.stroke {
             return Err(format!(
@@ -232,7 +235,7 @@ impl Ejector {
                 first.from
             ));
         }
-        let end = self.law[self.law.len() - 1].to;
+        let end = prev.unwrap_or(first.to);
         if (end - self.stroke).abs() > 1e-6 * self.stroke {
             return Err(format!(
                 "ejector LAW ends at {end} ft but STROKE is {} ft",

@@ -95,7 +95,9 @@ pub fn check() -> Result<Vec<Check>, CaseError> {
     let mut out = vec![];
     for line in lines {
         let printed: Vec<&str> = line.split_whitespace().collect();
-        let run = printed[0];
+        let Some(&run) = printed.first() else {
+            continue;
+        };
         let c = builtin(run)?;
         for (field, text) in header.iter().zip(&printed).skip(1) {
             let (computed, agrees, note) = match law_value(&c, field) {

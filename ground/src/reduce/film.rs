@@ -73,6 +73,9 @@ pub fn read_film(path: &Path) -> Result<Film, ReduceError> {
 /// typical one (10 × the median absolute second difference) and whose neighbours' second
 /// differences have the opposite sign (a slope discontinuity both ways) is set to the mean of
 /// its neighbours. Returns how many.
+// every index in 0..n: `d2(y, i)` is taken for 1 ≤ i ≤ n − 2 and y[i ± 1] for 2 ≤ i ≤ n − 3,
+// `mags` holds n − 2 ≥ 3 values (n ≥ 5 checked at entry)
+#[allow(clippy::indexing_slicing)]
 pub fn despike(y: &mut [f64]) -> usize {
     let n = y.len();
     if n < 5 {
@@ -114,6 +117,10 @@ fn derivative(column: &'static str, t: &[f64], y: &[f64]) -> Result<Vec<f64>, Re
 }
 
 /// Reduce film data of a drop of `case`.
+// every index < n: `check_lengths` at entry makes all six film columns n = t.len() ≥ MIN_FRAMES
+// long, every vector below is built with n entries (the derivatives keep their input's
+// length), and `reduce_frames` asks for frames 0..n only
+#[allow(clippy::indexing_slicing)]
 pub fn reduce_film(case: &Case, film: &Film, opt: &Options) -> Result<Reduced, ReduceError> {
     let (body, law) = for_reduction(case)?;
     let t = &film.time;

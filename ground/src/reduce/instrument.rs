@@ -65,7 +65,8 @@ fn fill(
     d: Option<&mut [Vector3<f64>]>,
 ) {
     // pieces are sub-ranges of the record (`0..n`, or split at the release `0 < rk < n`)
-    let (Some(ts), Some(ys), Some(out)) = (t.get(lo..hi), y.get(lo..hi), out.get_mut(lo..hi)) else {
+    let (Some(ts), Some(ys), Some(out)) = (t.get(lo..hi), y.get(lo..hi), out.get_mut(lo..hi))
+    else {
         return;
     };
     let s = savitzky_golay(ts, ys, Window::HalfWidth(half));
@@ -85,6 +86,10 @@ fn fill(
 /// the gyros, Eq. 4 inverted; velocity and position from specific force plus gravity); body
 /// velocity derivatives by Eq. 19; force m·g0·GA less the ejector, moments by Eq. 6; the
 /// coefficients as on the film path. The first sample is the release command (t = 0, at rest).
+// every index < n: `check_lengths` at entry makes all channels n = t.len() ≥ MIN_SAMPLES long,
+// the pieces are 0..n or split at 0 < rk < n, the filtered, integrated and transformed vectors
+// have n entries, and `reduce_frames` asks for frames 0..n only
+#[allow(clippy::indexing_slicing)]
 pub fn reduce_telemetry(
     case: &Case,
     tel: &InstrumentRecord,

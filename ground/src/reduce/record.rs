@@ -116,8 +116,9 @@ pub fn check_channels(case: &Case, telemetry: &Path) -> Result<(), ReduceError> 
     let file = telemetry
         .file_name()
         .map(|f| f.to_string_lossy().into_owned());
-    let Some(seg) = json["segments"]
-        .as_array()
+    let Some(seg) = json
+        .get("segments")
+        .and_then(|v| v.as_array())
         .and_then(|v| v.iter().find(|s| s["file"].as_str() == file.as_deref()))
     else {
         return Ok(());
@@ -140,12 +141,12 @@ pub fn check_channels(case: &Case, telemetry: &Path) -> Result<(), ReduceError> 
             _ => None,
         };
         if let Some(w) = want
-            && at.len() == 3
+            && let &[a0, a1, a2] = at.as_slice()
             && at.iter().zip(w).any(|(a, b)| (a - b).abs() > tol)
         {
             return Err(bad(format!(
                 "case {} does not match the telemetry's channels: {name} is at ({:.4}, {:.4}, {:.4}) ft from the cg in the stream's self-description, the case puts it at ({:.4}, {:.4}, {:.4}) ft",
-                case.run, at[0], at[1], at[2], w[0], w[1], w[2]
+                case.run, a0, a1, a2, w[0], w[1], w[2]
             )));
         }
     }
