@@ -103,16 +103,21 @@ pub const ETA_TABLE: [(f64, f64); 3] = [(4.14, 0.613), (5.48, 0.632), (10.5, 0.6
 
 /// Linear interpolation in a table of (x, y), held constant outside it.
 fn interp(t: &[(f64, f64)], x: f64) -> f64 {
-    let (first, last) = (t[0], t[t.len() - 1]);
+    let (Some(&first), Some(&last)) = (t.first(), t.last()) else {
+        return f64::NAN;
+    };
     if x <= first.0 {
         return first.1;
     }
     if x >= last.0 {
         return last.1;
     }
+    // first.0 < x < last.0: 1 ≤ i < t.len()
     let i = t.partition_point(|p| p.0 <= x).max(1);
-    let ((x0, y0), (x1, y1)) = (t[i - 1], t[i]);
-    y0 + (y1 - y0) * (x - x0) / (x1 - x0)
+    match t.get(i - 1..=i) {
+        Some(&[(x0, y0), (x1, y1)]) => y0 + (y1 - y0) * (x - x0) / (x1 - x0),
+        _ => last.1,
+    }
 }
 
 /// Cdn at crossflow Mach number `mc`.
@@ -280,9 +285,16 @@ impl Table {
         )
         .map_err(|e| bad(e.line.unwrap_or(0), e.message))?
         .cols;
-        let rows: Vec<[f64; 4]> = (0..cols[0].len())
-            .map(|k| [0, 1, 2, 3].map(|c| cols[c][k]))
-            .collect();
+        let rows: Vec<[f64; 4]> = match cols.as_slice() {
+            [a, b, c, d] => a
+                .iter()
+                .zip(b)
+                .zip(c)
+                .zip(d)
+                .map(|(((&a, &b), &c), &d)| [a, b, c, d])
+                .collect(),
+            _ => Vec::new(),
+        };
         let t = Table::from_rows(&rows);
         let (lo, hi) = (
             t.alpha.first().copied().unwrap_or(f64::NAN),
@@ -331,9 +343,12 @@ impl Table {
         let i = self
             .alpha
             .partition_point(|&x| x <= a_deg)
-            .clamp(1, self.alpha.len() - 1);
-        let (x0, x1) = (self.alpha[i - 1], self.alpha[i]);
-        col[i - 1] + (col[i] - col[i - 1]) * (a_deg - x0) / (x1 - x0)
+            .clamp(1, self.alpha.len().saturating_sub(1).max(1));
+        match (self.alpha.get(i - 1..=i), col.get(i - 1..=i)) {
+            (Some(&[x0, x1]), Some(&[c0, c1])) => c0 + (c1 - c0) * (a_deg - x0) / (x1 - x0),
+            // a table of fewer than two angles (`from_rows` is given at least two)
+            _ => col.first().copied().unwrap_or(f64::NAN),
+        }
     }
 }
 

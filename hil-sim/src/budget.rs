@@ -117,8 +117,10 @@ pub fn sample_drop(
     let triad_of = |c: usize| -> Option<usize> {
         let t = c - c % 3;
         let same = layout.get(t..t + 3).is_some_and(|g| {
-            g.iter()
-                .all(|x| x.part == g[0].part && x.location == g[0].location)
+            g.first().is_some_and(|h| {
+                g.iter()
+                    .all(|x| x.part == h.part && x.location == h.location)
+            })
         });
         same.then_some(t)
     };
@@ -142,23 +144,21 @@ pub fn sample_drop(
             *tv = channel_truth(&x, ch.name);
         }
         let mut set = [0i16; 9];
-        for (c, (s, m)) in set.iter_mut().zip(models.iter_mut()).enumerate() {
-            let (others, next) = match triad_of(c) {
-                Some(t) => {
-                    let g = &truth[t..t + 3];
-                    (g.iter().sum::<f64>() - truth[c], g[(c - t + 1) % 3])
-                }
+        let channels = set.iter_mut().zip(models.iter_mut());
+        for (c, ((s, m), (&tc, &pc))) in channels.zip(truth.iter().zip(&prev)).enumerate() {
+            let triad = triad_of(c).and_then(|t| Some((t, truth.get(t..t + 3)?)));
+            let (others, next) = match triad {
+                Some((t, g)) => (
+                    g.iter().sum::<f64>() - tc,
+                    g.get((c - t + 1) % 3).copied().unwrap_or(0.0),
+                ),
                 None => (0.0, 0.0),
             };
-            let slope = if i > 0 {
-                (truth[c] - prev[c]) * rate_hz
-            } else {
-                0.0
-            };
+            let slope = if i > 0 { (tc - pc) * rate_hz } else { 0.0 };
             *s = m.read_input(
                 i as f64 * interval,
                 Input {
-                    truth: truth[c],
+                    truth: tc,
                     others,
                     next,
                     slope,

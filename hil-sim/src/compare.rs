@@ -47,12 +47,19 @@ pub fn unwrap_deg(v: &[f64]) -> Vec<f64> {
 }
 
 fn interp(t: &[f64], y: &[f64], x: f64) -> f64 {
-    let i = t.partition_point(|&v| v <= x).clamp(1, t.len() - 1);
-    let (t0, t1) = (t[i - 1], t[i]);
-    if t1 == t0 {
-        y[i]
-    } else {
-        y[i - 1] + (y[i] - y[i - 1]) * (x - t0) / (t1 - t0)
+    let i = t
+        .partition_point(|&v| v <= x)
+        .clamp(1, t.len().saturating_sub(1).max(1));
+    match (t.get(i - 1..=i), y.get(i - 1..=i)) {
+        (Some(&[t0, t1]), Some(&[y0, y1])) => {
+            if t1 == t0 {
+                y1
+            } else {
+                y0 + (y1 - y0) * (x - t0) / (t1 - t0)
+            }
+        }
+        // fewer than two samples: the one there is, held
+        _ => y.first().copied().unwrap_or(f64::NAN),
     }
 }
 
@@ -78,11 +85,11 @@ pub fn compare(a: &Trajectory, b: &Trajectory, span: f64, names: &[&str]) -> Com
             continue;
         }
         let (mut max, mut at, mut sum) = (0.0f64, 0.0, 0.0);
-        for i in 0..n {
-            let d = interp(&tb, &yb, ta[i]) - ya[i];
+        for (&t, &y) in ta.iter().zip(&ya).take(n) {
+            let d = interp(&tb, &yb, t) - y;
             if d.abs() > max {
                 max = d.abs();
-                at = ta[i];
+                at = t;
             }
             sum += d * d;
         }
@@ -95,8 +102,10 @@ pub fn compare(a: &Trajectory, b: &Trajectory, span: f64, names: &[&str]) -> Com
     }
     let (pa, pb) = (series(a, "PITCH"), series(b, "PITCH"));
     let mean_over_rotation = if n > 0 && !pb.is_empty() {
-        (0..n)
-            .map(|i| interp(&tb, &pb, ta[i]).abs() - pa[i].abs())
+        ta.iter()
+            .zip(&pa)
+            .take(n)
+            .map(|(&t, p)| interp(&tb, &pb, t).abs() - p.abs())
             .sum::<f64>()
             / n as f64
     } else {

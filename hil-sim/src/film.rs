@@ -47,8 +47,8 @@ pub fn film(
         .iter()
         .map(|row| {
             let mut f = [0.0; 7];
-            for (k, &i) in idx.iter().enumerate() {
-                f[k] = row[i];
+            for (v, &i) in f.iter_mut().zip(&idx) {
+                *v = row.get(i).copied().unwrap_or(f64::NAN);
             }
             for (k, v) in f.iter_mut().enumerate().skip(1) {
                 if let Some(d) = if k < 4 { pos } else { ang } {

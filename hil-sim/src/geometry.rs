@@ -31,7 +31,9 @@ impl BodyProperties {
 pub fn properties(g: &Geometry) -> BodyProperties {
     let (mut vol, mut area, mut moment, mut dmax) = (0.0, 0.0, 0.0, 0.0f64);
     for w in g.profile.windows(2) {
-        let ([x0, r0], [x1, r1]) = (w[0], w[1]);
+        let &[[x0, r0], [x1, r1]] = w else {
+            continue;
+        };
         let h = x1 - x0;
         // ∫π r² dx for r linear: π h (r0² + r0 r1 + r1²)/3 (a frustum)
         vol += std::f64::consts::PI * h * (r0 * r0 + r0 * r1 + r1 * r1) / 3.0;

@@ -93,7 +93,8 @@ impl<P: Read + Write> HilPort<P> {
             source: std::io::Error::other(e.to_string()),
         })?;
         self.port
-            .write_all(&out[..n])
+            // `encode` returns the length it wrote into `out`
+            .write_all(out.get(..n).unwrap_or_default())
             .and_then(|()| self.port.flush())
             .map_err(|source| RemoteError::Io {
                 port: "HIL",
@@ -115,7 +116,7 @@ impl<P: Read + Write> HilPort<P> {
             match self.port.read(&mut chunk) {
                 Ok(0) => return Err(RemoteError::Closed("HIL")),
                 Ok(n) => {
-                    for &b in &chunk[..n] {
+                    for &b in chunk.get(..n).unwrap_or_default() {
                         if b != 0 {
                             self.buf.push(b);
                             continue;
@@ -218,7 +219,7 @@ where
                     Ok(n) => clean
                         .lock()
                         .unwrap_or_else(|p| p.into_inner())
-                        .extend_from_slice(&chunk[..n]),
+                        .extend_from_slice(chunk.get(..n).unwrap_or_default()),
                     Err(e)
                         if matches!(
                             e.kind(),
@@ -271,7 +272,7 @@ where
             std::thread::sleep(Duration::from_millis(2));
         }
         let c = clean.lock().unwrap_or_else(|p| p.into_inner());
-        link.carry(&c[*carried..]);
+        link.carry(c.get(*carried..).unwrap_or_default());
         *carried = c.len();
         Ok(())
     };
@@ -298,12 +299,13 @@ where
                     let n = (end - k).min(MAX_BATCH as u32);
                     for (dst, set) in sets
                         .chunks_exact_mut(9)
-                        .zip(&spec.counts[k as usize..(k + n) as usize])
+                        .zip(spec.counts.iter().skip(k as usize).take(n as usize))
                     {
                         dst.copy_from_slice(set);
                     }
                     let len = wire::samples::encode(
-                        &sets[..n as usize * 9],
+                        // n ≤ MAX_BATCH: within `sets`
+                        sets.get(..n as usize * 9).unwrap_or_default(),
                         9,
                         Encoding::Rice,
                         &mut payload,
@@ -321,7 +323,7 @@ where
                         count: n as u16,
                         encoding: Encoding::Rice,
                         release,
-                        data: &payload[..len],
+                        data: payload.get(..len).unwrap_or_default(),
                     })?;
                     k += n;
                 }
@@ -359,7 +361,7 @@ where
                 source: std::io::Error::other(e.to_string()),
             })?;
             tel_tx
-                .write_all(&buf[..n])
+                .write_all(buf.get(..n).unwrap_or_default())
                 .map_err(|source| RemoteError::Io {
                     port: "telemetry",
                     source,

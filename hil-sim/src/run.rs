@@ -463,18 +463,18 @@ pub fn summarise(case: &Case, cfg: &RunConfig, out: &RunOutput) -> Summary {
                 mismatches += 1;
                 continue;
             };
-            for (c, ((&got, &want), ch)) in counts
+            for ((((&got, &want), ch), &truth), a) in counts
                 .iter()
                 .zip(fw.iter())
                 .zip(out.layout.iter())
-                .enumerate()
+                .zip(truth.iter())
+                .zip(acc.iter_mut())
             {
                 if got != want {
                     mismatches += 1;
                 }
                 let v = f64::from(ch.offset) + f64::from(ch.scale) * f64::from(got);
-                let e = v - truth[c];
-                let a = &mut acc[c];
+                let e = v - truth;
                 a.0 += 1;
                 a.1 += e;
                 a.2 += e * e;

@@ -497,7 +497,12 @@ impl Trajectory {
     /// A column's values by name.
     pub fn column(&self, name: &str) -> Option<Vec<f64>> {
         let i = self.columns.iter().position(|c| c.0 == name)?;
-        Some(self.rows.iter().map(|r| r[i]).collect())
+        Some(
+            self.rows
+                .iter()
+                .map(|r| r.get(i).copied().unwrap_or(f64::NAN))
+                .collect(),
+        )
     }
 }
 

@@ -139,13 +139,17 @@ pub fn telemetry_of(out: &RunOutput, rate_hz: f64) -> InstrumentRecord {
             })
             .unwrap_or(f64::NAN)
         };
-        for a in 0..3 {
-            if let Some(g) = t.ga_cg.as_mut() {
-                g[a].push(v(cg[a]));
+        if let Some(g) = t.ga_cg.as_mut() {
+            for (g, &c) in g.iter_mut().zip(cg.iter()) {
+                g.push(v(c));
             }
-            t.rates[a].push(v(w[a]));
-            if let Some(g) = t.ga_nose.as_mut() {
-                g[a].push(v(nose[a]));
+        }
+        for (g, &c) in t.rates.iter_mut().zip(w.iter()) {
+            g.push(v(c));
+        }
+        if let Some(g) = t.ga_nose.as_mut() {
+            for (g, &c) in g.iter_mut().zip(nose.iter()) {
+                g.push(v(c));
             }
         }
     }
@@ -166,13 +170,15 @@ pub fn rms_share(out: &RunOutput, red: &Reduced, name: &str) -> f64 {
         let Some(truth) = out.sampled.rows.get(k) else {
             break;
         };
-        if red.phases.get(k) != Some(&Phase::Free) || !row[rc].is_finite() {
+        let (Some(&got), Some(&want)) = (row.get(rc), truth.get(tc)) else {
+            continue;
+        };
+        if red.phases.get(k) != Some(&Phase::Free) || !got.is_finite() {
             continue;
         }
-        let want = truth[tc];
         lo = lo.min(want);
         hi = hi.max(want);
-        s += (row[rc] - want).powi(2);
+        s += (got - want).powi(2);
         n += 1;
     }
     if n == 0 || hi <= lo {
@@ -226,42 +232,49 @@ pub fn size(case: &Case, cfg: &SizeConfig, tick: &(dyn Fn() + Sync)) -> Result<S
     }
     let traj = sim::run(case, Some(1), None)?;
     let ranges = ranges(&traj);
-    let jobs: Vec<(usize, usize, u32)> = (0..cfg.rates.len())
-        .flat_map(|r| {
-            (0..cfg.grades.len()).flat_map(move |g| (0..cfg.trials).map(move |k| (r, g, k)))
-        })
-        .collect();
+    // ((rate index, grade index), rate, grade, trial)
+    let jobs: Vec<((usize, usize), f64, &Grade, u32)> =
+        cfg.rates
+            .iter()
+            .enumerate()
+            .flat_map(|(r, &rate)| {
+                cfg.grades.iter().enumerate().flat_map(move |(g, grade)| {
+                    (0..cfg.trials).map(move |k| ((r, g), rate, grade, k))
+                })
+            })
+            .collect();
     // (rate, grade) → the shares of one trial
-    type Outcome = Result<((usize, usize), [f64; 3]), SimError>;
+    type Outcome<'a> = Result<((usize, usize), (f64, &'a Grade), [f64; 3]), SimError>;
     let results: Vec<Outcome> = jobs
         .par_iter()
-        .map(|&(r, g, k)| {
-            let x = trial(case, &cfg.grades[g], cfg.rates[r], cfg.seed + u64::from(k));
+        .map(|&(key, rate, grade, k)| {
+            let x = trial(case, grade, rate, cfg.seed + u64::from(k));
             tick();
-            x.map(|v| ((r, g), v))
+            x.map(|v| (key, (rate, grade), v))
         })
         .collect();
-    let mut acc: std::collections::BTreeMap<(usize, usize), Vec<[f64; 3]>> = Default::default();
+    type Trials<'a> = ((f64, &'a Grade), Vec<[f64; 3]>);
+    let mut acc: std::collections::BTreeMap<(usize, usize), Trials> = Default::default();
     for res in results {
-        let (key, v) = res?;
-        acc.entry(key).or_default().push(v);
+        let (key, cell, v) = res?;
+        acc.entry(key).or_insert_with(|| (cell, vec![])).1.push(v);
     }
     let cells = acc
-        .into_iter()
-        .map(|((r, g), v)| {
-            let spread = |i: usize| {
-                let xs: Vec<f64> = v.iter().map(|x| x[i]).collect();
+        .into_values()
+        .map(|((rate, grade), v)| {
+            let spread = |pick: fn(&[f64; 3]) -> f64| {
+                let xs: Vec<f64> = v.iter().map(pick).collect();
                 Spread {
                     mean: xs.iter().sum::<f64>() / xs.len() as f64,
                     max: xs.iter().copied().fold(f64::NEG_INFINITY, f64::max),
                 }
             };
             Cell {
-                rate_hz: cfg.rates[r],
-                grade: cfg.grades[g].name.clone(),
-                cn: spread(0),
-                clm: spread(1),
-                ca: spread(2),
+                rate_hz: rate,
+                grade: grade.name.clone(),
+                cn: spread(|&[cn, _, _]| cn),
+                clm: spread(|&[_, clm, _]| clm),
+                ca: spread(|&[_, _, ca]| ca),
             }
         })
         .collect();
@@ -346,12 +359,12 @@ impl Sizing {
         s += &format!(
             "| {n} | CA, the smallest coefficient (range a fraction of CN's), is the worst recovered at every rate, as with film (Concluding Remark 5). |\n"
         );
-        if !r.vertical_times.is_empty() {
+        if let Some(first) = r.vertical_times.first() {
             s += &format!(
                 "| {} | The store passes the vertical {} time(s) (first at {:.4} s): sample fast enough to resolve the tumble (Concluding Remark 6). |\n",
                 n + 1,
                 r.vertical_times.len(),
-                r.vertical_times[0]
+                first
             );
         }
         s
@@ -396,13 +409,19 @@ impl Sizing {
         let csv = self.csv().map_err(|e| err(&e))?;
         std::fs::write(dir.join("sizing.csv"), csv).map_err(|e| err(&e))?;
         let mut series = vec![];
+        type Pick = fn(&Cell) -> f64;
         for g in grades {
-            for (name, pick) in [("CN", 0usize), ("CLM", 1), ("CA", 2)] {
+            let coefficients: [(&str, Pick); 3] = [
+                ("CN", |c| c.cn.mean),
+                ("CLM", |c| c.clm.mean),
+                ("CA", |c| c.ca.mean),
+            ];
+            for (name, pick) in coefficients {
                 let points = self
                     .cells
                     .iter()
                     .filter(|c| c.grade == g.name)
-                    .map(|c| (c.rate_hz, 100.0 * [c.cn, c.clm, c.ca][pick].mean))
+                    .map(|c| (c.rate_hz, 100.0 * pick(c)))
                     .collect();
                 series.push(freedrop_ground::report::Series {
                     label: format!("{} {name}", g.name),

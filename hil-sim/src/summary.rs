@@ -56,29 +56,30 @@ pub fn ranges(t: &Trajectory) -> Ranges {
         .collect();
     let th = col("THABF");
     let mut vertical_times = vec![];
-    for i in 1..th.len() {
+    let pairs = |s: &[f64]| -> Vec<(f64, f64)> {
+        s.iter().copied().zip(s.iter().copied().skip(1)).collect()
+    };
+    let (time_steps, th_steps) = (pairs(&time), pairs(&th));
+    for (&(t0, t1), &(th0, th1)) in time_steps.iter().zip(&th_steps) {
         for level in [90.0, -90.0] {
-            let (a, b) = (th[i - 1] - level, th[i] - level);
+            let (a, b) = (th0 - level, th1 - level);
             if a == 0.0 || a * b < 0.0 {
-                vertical_times.push(time[i - 1] + (time[i] - time[i - 1]) * a / (a - b));
+                vertical_times.push(t0 + (t1 - t0) * a / (a - b));
             }
         }
     }
     // THABF is in [−90°, 90°]: passing the vertical shows as touching ±90 — also catch the
     // roll flip of the yaw-pitch-roll sequence there (PHIBF jumping by 180°).
     let phi = col("PHIBF");
-    for i in 1..phi.len() {
-        if (phi[i] - phi[i - 1]).abs() > 90.0
+    let steps = pairs(&phi).into_iter().zip(&time_steps).zip(&th_steps);
+    for (((phi0, phi1), &(t0, t1)), &(th0, th1)) in steps {
+        if (phi1 - phi0).abs() > 90.0
             && !vertical_times
                 .iter()
-                .any(|&v| (v - time[i]).abs() <= (time[i] - time[i - 1]) * 1.5)
+                .any(|&v| (v - t1).abs() <= (t1 - t0) * 1.5)
         {
             // interpolate where |THABF| is largest between the two rows
-            vertical_times.push(if th[i].abs() > th[i - 1].abs() {
-                time[i]
-            } else {
-                time[i - 1]
-            });
+            vertical_times.push(if th1.abs() > th0.abs() { t1 } else { t0 });
         }
     }
     vertical_times.sort_by(f64::total_cmp);
