@@ -117,10 +117,6 @@ fn derivative(column: &'static str, t: &[f64], y: &[f64]) -> Result<Vec<f64>, Re
 }
 
 /// Reduce film data of a drop of `case`.
-// every index < n: `check_lengths` at entry makes all six film columns n = t.len() ≥ MIN_FRAMES
-// long, every vector below is built with n entries (the derivatives keep their input's
-// length), and `reduce_frames` asks for frames 0..n only
-#[allow(clippy::indexing_slicing)]
 pub fn reduce_film(case: &Case, film: &Film, opt: &Options) -> Result<Reduced, ReduceError> {
     let (body, law) = for_reduction(case)?;
     let t = &film.time;
@@ -131,28 +127,27 @@ pub fn reduce_film(case: &Case, film: &Film, opt: &Options) -> Result<Reduced, R
     let mut ang = film.angles.clone();
     let mut spikes = [0usize; 6];
     if opt.despike {
-        for a in 0..3 {
-            spikes[a] = despike(&mut r[a]);
-            spikes[3 + a] = despike(&mut ang[a]);
+        for (s, y) in spikes.iter_mut().zip(r.iter_mut().chain(ang.iter_mut())) {
+            *s = despike(y);
         }
     }
     if let Some(w) = opt.smooth {
-        for a in 0..3 {
-            r[a] = smooth(t, &r[a], w);
-            ang[a] = smooth(t, &ang[a], w);
+        for y in r.iter_mut().chain(ang.iter_mut()) {
+            *y = smooth(t, y, w);
         }
     }
     // 2. positions → velocities → accelerations (flight axes)
     const RN: [&str; 3] = ["XFBF", "YFBF", "ZFBF"];
-    let mut v_i = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
-    let mut a_i = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
-    for a in 0..3 {
-        v_i[a] = derivative(RN[a], t, &r[a])?;
-        a_i[a] = derivative(RN[a], t, &v_i[a])?;
+    let mut v_i: [Vec<f64>; 3] = Default::default();
+    let mut a_i: [Vec<f64>; 3] = Default::default();
+    for ((name, r), (v, a)) in RN.iter().zip(&r).zip(v_i.iter_mut().zip(a_i.iter_mut())) {
+        *v = derivative(name, t, r)?;
+        *a = derivative(name, t, v)?;
     }
     // 3. Euler parameters (Eq. 3), kept on one hemisphere so that they are smooth
     let mut e: Vec<[f64; 4]> = Vec::with_capacity(n);
-    for ((psi, tha), phi) in ang[0].iter().zip(&ang[1]).zip(&ang[2]) {
+    let [psi, tha, phi] = &ang;
+    for ((psi, tha), phi) in psi.iter().zip(tha).zip(phi) {
         let q = euler_parameters_from_ypr(YawPitchRoll::new(
             psi.to_radians(),
             tha.to_radians(),
@@ -167,31 +162,31 @@ pub fn reduce_film(case: &Case, film: &Film, opt: &Options) -> Result<Reduced, R
         e.push(v);
     }
     const EN: [&str; 4] = ["E0BI", "E1BI", "E2BI", "E3BI"];
-    let mut de = vec![[0.0; 4]; n];
-    for c in 0..4 {
-        let col: Vec<f64> = e.iter().map(|q| q[c]).collect();
-        for (k, d) in derivative(EN[c], t, &col)?.into_iter().enumerate() {
-            de[k][c] = d;
-        }
+    let mut de: [Vec<f64>; 4] = Default::default();
+    for (c, (name, d)) in EN.iter().zip(de.iter_mut()).enumerate() {
+        let col: Vec<f64> = e
+            .iter()
+            .map(|q| q.get(c).copied().unwrap_or(f64::NAN))
+            .collect();
+        *d = derivative(name, t, &col)?;
     }
     // body rates, Eq. 4, and their derivatives
-    let w: Vec<Vector3<f64>> = (0..n)
-        .map(|k| {
-            let q = EulerParameters::from_quaternion(Quaternion::new(
-                e[k][0], e[k][1], e[k][2], e[k][3],
-            ));
-            body_rates(&q, &Quaternion::new(de[k][0], de[k][1], de[k][2], de[k][3]))
+    let [de0, de1, de2, de3] = &de;
+    let w: Vec<Vector3<f64>> = e
+        .iter()
+        .zip(de0.iter().zip(de1).zip(de2).zip(de3))
+        .map(|(q, (((&d0, &d1), &d2), &d3))| {
+            let q = EulerParameters::from_quaternion(Quaternion::new(q[0], q[1], q[2], q[3]));
+            body_rates(&q, &Quaternion::new(d0, d1, d2, d3))
         })
         .collect();
     const WN: [&str; 3] = ["PBBI", "QBBI", "RBBI"];
-    let mut dw = vec![Vector3::zeros(); n];
-    for c in 0..3 {
+    let mut dw_cols: [Vec<f64>; 3] = Default::default();
+    for (c, (name, d)) in WN.iter().zip(dw_cols.iter_mut()).enumerate() {
         let col: Vec<f64> = w.iter().map(|x| x[c]).collect();
-        for (k, d) in derivative(WN[c], t, &col)?.into_iter().enumerate() {
-            dw[k][c] = d;
-        }
+        *d = derivative(name, t, &col)?;
     }
-    // 6. pivot release from the motion: the pivot point leaves its socket
+    let dw = vectors(&dw_cols);
     let trn: Vec<Matrix3<f64>> = e
         .iter()
         .map(|q| {
@@ -200,9 +195,8 @@ pub fn reduce_film(case: &Case, film: &Film, opt: &Options) -> Result<Reduced, R
             )))
         })
         .collect();
-    let pos: Vec<Vector3<f64>> = (0..n)
-        .map(|k| Vector3::new(r[0][k], r[1][k], r[2][k]))
-        .collect();
+    let pos = vectors(&r);
+    // 6. pivot release from the motion: the pivot point leaves its socket
     let threshold = opt
         .release_threshold_ft
         .unwrap_or(0.002 * body.reference.xlm);
@@ -210,28 +204,50 @@ pub fn reduce_film(case: &Case, film: &Film, opt: &Options) -> Result<Reduced, R
         None => Some(0),
         Some(h) => release::from_positions(&pos, &trn, &h, threshold),
     };
-    let ej = ejector(&body, &law, &pos[0], &trn[0]);
+    let (Some(pos0), Some(trn0)) = (pos.first(), trn.first()) else {
+        return Err(ReduceError::Incomplete("film has no frames".into()));
+    };
+    let ej = ejector(&body, &law, pos0, trn0);
     let sqrt_lambda = body.sqrt_lambda(opt.sqrt_lambda);
-    let mut red = reduce_frames(&body, ej.as_ref(), sqrt_lambda, t, release, |k| {
-        let trnbi = trn[k];
-        let v_b = trnbi * Vector3::new(v_i[0][k], v_i[1][k], v_i[2][k]);
-        let acc_b = trnbi * Vector3::new(a_i[0][k], a_i[1][k], a_i[2][k]);
-        // the body-axis derivative of U: the inertial acceleration less ω × U
-        let dv_b = acc_b - w[k].cross(&v_b);
-        FrameState {
-            t: t[k],
-            r_i: pos[k],
-            angles: [ang[0][k], ang[1][k], ang[2][k]],
-            e: e[k],
-            trnbi,
-            v_b,
-            dv_b,
-            w: w[k],
-            dw: dw[k],
-            // Eq. 5 less the weight, Eq. 10
-            force: body.force_from_motion(&dv_b, &w[k], &v_b, &trnbi),
-        }
-    });
+    let [psi, tha, phi] = &ang;
+    let angles = psi.iter().zip(tha).zip(phi).map(|((&a, &b), &c)| [a, b, c]);
+    let frames = t
+        .iter()
+        .zip(&trn)
+        .zip(vectors(&v_i).into_iter().zip(vectors(&a_i)))
+        .zip(pos.iter().zip(angles))
+        .zip(e.iter().zip(w.iter().zip(&dw)));
+    let states = frames.map(
+        |((((&t, &trnbi), (v, a)), (&r_i, angles)), (&e, (&w, &dw)))| {
+            let v_b = trnbi * v;
+            let acc_b = trnbi * a;
+            // the body-axis derivative of U: the inertial acceleration less ω × U
+            let dv_b = acc_b - w.cross(&v_b);
+            FrameState {
+                t,
+                r_i,
+                angles,
+                e,
+                trnbi,
+                v_b,
+                dv_b,
+                w,
+                dw,
+                // Eq. 5 less the weight, Eq. 10
+                force: body.force_from_motion(&dv_b, &w, &v_b, &trnbi),
+            }
+        },
+    );
+    let mut red = reduce_frames(&body, ej.as_ref(), sqrt_lambda, t, release, states);
     red.spikes = spikes;
     Ok(red)
+}
+
+/// Per frame, the vector of three columns.
+fn vectors([x, y, z]: &[Vec<f64>; 3]) -> Vec<Vector3<f64>> {
+    x.iter()
+        .zip(y)
+        .zip(z)
+        .map(|((&x, &y), &z)| Vector3::new(x, y, z))
+        .collect()
 }

@@ -28,23 +28,25 @@ pub(super) struct FrameState {
     pub force: Vector3<f64>,
 }
 
-/// Reduce frames `0..t.len()`, `state(k)` giving frame k's kinematics, with the store on the
-/// pivot before frame `release` (None: throughout).
+/// Reduce the frames whose kinematics `states` gives in order (frame k at `t[k]`), with the
+/// store on the pivot before frame `release` (None: throughout).
 pub(super) fn reduce_frames(
     body: &RigidBody<f64>,
     ej: Option<&Ejector<'_>>,
     sqrt_lambda: Option<f64>,
     t: &[f64],
     release: Option<usize>,
-    state: impl Fn(usize) -> FrameState,
+    states: impl IntoIterator<Item = FrameState>,
 ) -> Reduced {
-    let (rows, phases) = (0..t.len())
-        .map(|k| {
+    let (rows, phases) = states
+        .into_iter()
+        .enumerate()
+        .map(|(k, state)| {
             reduce_frame(
                 body,
                 ej,
                 sqrt_lambda,
-                &state(k),
+                &state,
                 release.is_none_or(|rk| k < rk),
             )
         })

@@ -86,10 +86,6 @@ fn fill(
 /// the gyros, Eq. 4 inverted; velocity and position from specific force plus gravity); body
 /// velocity derivatives by Eq. 19; force m·g0·GA less the ejector, moments by Eq. 6; the
 /// coefficients as on the film path. The first sample is the release command (t = 0, at rest).
-// every index < n: `check_lengths` at entry makes all channels n = t.len() ≥ MIN_SAMPLES long,
-// the pieces are 0..n or split at 0 < rk < n, the filtered, integrated and transformed vectors
-// have n entries, and `reduce_frames` asks for frames 0..n only
-#[allow(clippy::indexing_slicing)]
 pub fn reduce_telemetry(
     case: &Case,
     tel: &InstrumentRecord,
@@ -121,23 +117,30 @@ pub fn reduce_telemetry(
         let mut nose = vec![Vector3::zeros(); n];
         let (rate, accel) = (opt.rate_half_window_s, opt.accel_half_window_s);
         for &piece in pieces {
-            for a in 0..3 {
-                fill(t, &tel.rates[a], piece, rate, a, &mut w, Some(&mut dw));
-                if let Some(tri) = &tel.ga_cg {
-                    fill(t, &tri[a], piece, accel, a, &mut cg, None);
-                }
-                if let Some(tri) = &tel.ga_nose {
-                    fill(t, &tri[a], piece, accel, a, &mut nose, None);
-                }
+            for (a, y) in tel.rates.iter().enumerate() {
+                fill(t, y, piece, rate, a, &mut w, Some(&mut dw));
+            }
+            for (a, y) in tel.ga_cg.iter().flatten().enumerate() {
+                fill(t, y, piece, accel, a, &mut cg, None);
+            }
+            for (a, y) in tel.ga_nose.iter().flatten().enumerate() {
+                fill(t, y, piece, accel, a, &mut nose, None);
             }
         }
         if let (Some(gf), Some(pts)) = (&tel.gyro_free, &gyro_free_points) {
             let mut f6 = vec![[0.0f64; 6]; n];
             for &(lo, hi) in pieces {
                 for (c, col) in gf.iter().enumerate() {
-                    let s = savitzky_golay(&t[lo..hi], &col[lo..hi], Window::HalfWidth(accel));
-                    for (f, v) in f6[lo..hi].iter_mut().zip(&s.value) {
-                        f[c] = *v;
+                    let (Some(ts), Some(ys), Some(f6)) =
+                        (t.get(lo..hi), col.get(lo..hi), f6.get_mut(lo..hi))
+                    else {
+                        continue;
+                    };
+                    let s = savitzky_golay(ts, ys, Window::HalfWidth(accel));
+                    for (f, v) in f6.iter_mut().zip(&s.value) {
+                        if let Some(f) = f.get_mut(c) {
+                            *f = *v;
+                        }
                     }
                 }
             }
@@ -145,16 +148,12 @@ pub fn reduce_telemetry(
         }
         // DQBBI and DRBBI from the cg–nose accelerometer pair instead of the gyros' derivative
         if opt.angular_from_pair && tel.ga_cg.is_some() && tel.ga_nose.is_some() {
-            for k in 0..n {
-                if let Some(p) = angular_acceleration_from_pair(
-                    &nose[k],
-                    &r_nose,
-                    &cg[k],
-                    &Vector3::zeros(),
-                    &w[k],
-                ) {
-                    dw[k].y = p.y;
-                    dw[k].z = p.z;
+            for (dw, ((nose, cg), w)) in dw.iter_mut().zip(nose.iter().zip(&cg).zip(&w)) {
+                if let Some(p) =
+                    angular_acceleration_from_pair(nose, &r_nose, cg, &Vector3::zeros(), w)
+                {
+                    dw.y = p.y;
+                    dw.z = p.z;
                 }
             }
         }
@@ -162,8 +161,9 @@ pub fn reduce_telemetry(
             cg
         } else {
             // the triad at the nose: carried to the cg by Eq. 20
-            (0..n)
-                .map(|k| transfer_to_cg(&nose[k], &w[k], &dw[k], &r_nose))
+            nose.iter()
+                .zip(w.iter().zip(&dw))
+                .map(|(nose, (w, dw))| transfer_to_cg(nose, w, dw, &r_nose))
                 .collect()
         };
         Kinematics { w, dw, ga }
@@ -201,28 +201,36 @@ pub fn reduce_telemetry(
     let Kinematics { w, dw, ga } = kin;
     let (e, v_i, r_i) = strapdown(t, &w, &ga, e0, &g_i);
     let trn: Vec<Matrix3<f64>> = e.iter().map(trn_from_euler_parameters).collect();
-    let ej = ejector(&body, &law, &r_i[0], &trn[0]);
+    let (Some(r0), Some(trn0)) = (r_i.first(), trn.first()) else {
+        return Err(ReduceError::Incomplete("telemetry has no samples".into()));
+    };
+    let ej = ejector(&body, &law, r0, trn0);
     let sqrt_lambda = body.sqrt_lambda(opt.sqrt_lambda);
-    let mut red = reduce_frames(&body, ej.as_ref(), sqrt_lambda, t, release, |k| {
-        let trnbi = trn[k];
-        let v_b = trnbi * v_i[k];
+    let samples = t
+        .iter()
+        .zip(trn.iter().zip(&e))
+        .zip(v_i.iter().zip(&r_i))
+        .zip(ga.iter().zip(w.iter().zip(&dw)));
+    let states = samples.map(|(((&t, (&trnbi, e)), (v_i, &r_i)), (ga, (&w, &dw)))| {
+        let v_b = trnbi * v_i;
         let att = freedrop_shared::axes::ypr_from_trn(&trnbi);
-        let q = e[k].quaternion();
+        let q = e.quaternion();
         FrameState {
-            t: t[k],
-            r_i: r_i[k],
+            t,
+            r_i,
             angles: [att.psi, att.theta, att.phi].map(f64::to_degrees),
             e: [q.w, q.i, q.j, q.k],
             trnbi,
             v_b,
             // Eq. 19
-            dv_b: velocity_derivatives(&ga[k], &w[k], &v_b, &(trnbi * body.trnie), body.gg),
-            w: w[k],
-            dw: dw[k],
+            dv_b: velocity_derivatives(ga, &w, &v_b, &(trnbi * body.trnie), body.gg),
+            w,
+            dw,
             // what the accelerometer measures is the non-gravitational force per mass
-            force: ga[k] * (body.mass * G0),
+            force: ga * (body.mass * G0),
         }
     });
+    let mut red = reduce_frames(&body, ej.as_ref(), sqrt_lambda, t, release, states);
     if tel.gyro_free.is_some() {
         // no axial accelerometer in the gyro-free layout
         for row in &mut red.rows {
