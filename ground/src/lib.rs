@@ -16,6 +16,14 @@
 //! - [`cli`]: each subcommand's arguments and the library calls it makes.
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
+// The library's non-test code may not panic (issue 16; as the firmware's): exceptions are one
+// function's `#[allow]` stating why each index is in bounds.
+#![cfg_attr(
+    not(test),
+    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic)
+)]
+#![cfg_attr(not(test), deny(clippy::indexing_slicing, clippy::unreachable))]
+#![cfg_attr(not(test), deny(clippy::todo, clippy::unimplemented))]
 
 pub mod akima;
 pub mod assemble;

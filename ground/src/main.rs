@@ -6,6 +6,13 @@
 //! to aerodynamic coefficients), `report` (the report's figures and report.md). This file
 //! parses the arguments and dispatches; each command is in `freedrop_ground::cli`. Exit codes:
 //! 0 success, 2 bad arguments or input, 1 anything else.
+// `freedrop`'s own code is held to the library's panic-free rule (issue 16).
+#![cfg_attr(
+    not(test),
+    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic)
+)]
+#![cfg_attr(not(test), deny(clippy::indexing_slicing, clippy::unreachable))]
+#![cfg_attr(not(test), deny(clippy::todo, clippy::unimplemented))]
 use clap::{Parser, Subcommand};
 use freedrop_ground::cli::capture::{self, DecodeArgs, ListenArgs};
 use freedrop_ground::cli::reduce::{ReduceArgs, ReportArgs, run_reduce, run_report};

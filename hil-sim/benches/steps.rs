@@ -1,6 +1,8 @@
 //! Integration steps per second of the trajectory model (issue #3): one RK4 step of run 204
 //! (the 1/15-scale tumbling tank, crossflow aerodynamics, free flight), and a whole 0.2582 s
 //! drop of run 204 (800 steps, pivot phase and release included) with every step sampled.
+// Outside issue 16's deny (a developer's tool on the built-in run 204, not a path of the
+// shipped binaries): an `unwrap`/`expect` here fails only if the built-in case is broken.
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use freedrop_ground::case::builtin;
 use freedrop_hil::sim::{self, Simulation};

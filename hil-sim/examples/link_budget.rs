@@ -3,6 +3,8 @@
 //! (92,160 B/s: 8N1 framing, 10 bits a byte).
 //!
 //!     cargo run --release -p freedrop-hil --example link_budget
+// Outside issue 16's deny (a developer's tool on the built-in run 204, not a path of the
+// shipped binaries): an `unwrap`/`expect` here fails only if the built-in case is broken.
 use freedrop_ground::case::builtin;
 use freedrop_hil::budget::{layout_for, measure, sensor_counts};
 use freedrop_shared::wire::Encoding;

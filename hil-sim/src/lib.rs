@@ -23,6 +23,13 @@
 //! The `freedrop-hil` binary is a thin command line over it.
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
+// No panicking call outside tests (issue 16, the rule of `freedrop-ground` and the firmware).
+#![cfg_attr(
+    not(test),
+    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic)
+)]
+#![cfg_attr(not(test), deny(clippy::indexing_slicing, clippy::unreachable))]
+#![cfg_attr(not(test), deny(clippy::todo, clippy::unimplemented))]
 
 pub mod aero;
 pub mod budget;

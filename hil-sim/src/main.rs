@@ -7,6 +7,13 @@
 //! instrumentation sizing study). This file parses the arguments and dispatches; each command
 //! is in `freedrop_hil::cli`. Exit codes: 0 success, 2 bad arguments or input, 1 anything
 //! else.
+// `freedrop-hil` is held to the library's panic-free rule (issue 16).
+#![cfg_attr(
+    not(test),
+    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic)
+)]
+#![cfg_attr(not(test), deny(clippy::indexing_slicing, clippy::unreachable))]
+#![cfg_attr(not(test), deny(clippy::todo, clippy::unimplemented))]
 use clap::{Parser, Subcommand};
 use freedrop_hil::cli::chain::{RunArgs, run_chain};
 use freedrop_hil::cli::sim::{CompareArgs, FilmArgs, SimArgs, run_compare, run_film, run_sim};
