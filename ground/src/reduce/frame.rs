@@ -28,29 +28,31 @@ pub(super) struct FrameState {
     pub force: Vector3<f64>,
 }
 
-/// Reduce frames `0..t.len()`, `state(k)` giving frame k's kinematics, with the store on the
-/// pivot before frame `release` (None: throughout).
+/// Reduce the frames whose kinematics `states` gives in order (frame k at `t[k]`), with the
+/// store on the pivot before frame `release` (None: throughout).
 pub(super) fn reduce_frames(
     body: &RigidBody<f64>,
     ej: Option<&Ejector<'_>>,
     sqrt_lambda: Option<f64>,
     t: &[f64],
     release: Option<usize>,
-    state: impl Fn(usize) -> FrameState,
+    states: impl IntoIterator<Item = FrameState>,
 ) -> Reduced {
-    let (rows, phases) = (0..t.len())
-        .map(|k| {
+    let (rows, phases) = states
+        .into_iter()
+        .enumerate()
+        .map(|(k, state)| {
             reduce_frame(
                 body,
                 ej,
                 sqrt_lambda,
-                &state(k),
+                &state,
                 release.is_none_or(|rk| k < rk),
             )
         })
         .unzip();
     Reduced {
-        release_time: release.map(|k| t[k]),
+        release_time: release.and_then(|k| t.get(k).copied()),
         rows,
         phases,
         spikes: [0; 6],
@@ -111,7 +113,9 @@ pub(super) fn reduce_frame(
         (col::DPBBI, [f.dw.x, f.dw.y, f.dw.z]),
     ];
     for (at, v) in triples {
-        row[at..at + 3].copy_from_slice(&v);
+        if let Some(dst) = row.get_mut(at..at + 3) {
+            dst.copy_from_slice(&v);
+        }
     }
     row[col::E0BI..=col::E3BI].copy_from_slice(&f.e);
     row[col::ALPHAS] = ad.alphas.to_degrees();
