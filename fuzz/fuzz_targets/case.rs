@@ -1,7 +1,7 @@
 //! Fuzz the case-file loader (`Case::from_toml`: TOML, the field parsers, the cross-field and
 //! physical-range checks) and what a valid case leads to: a short simulation (at most 0.02 s or
-//! 2,000 integration steps, whichever is shorter) whose trajectory must hold no NaN — a case the
-//! loader accepts must never simulate into NaN.
+//! 2,000 integration steps, whichever is shorter) whose trajectory must hold no NaN and that
+//! must not diverge — a case the loader accepts must never simulate into NaN.
 #![no_main]
 use freedrop_ground::case::Case;
 use libfuzzer_sys::fuzz_target;
@@ -21,8 +21,12 @@ fuzz_target!(|data: &[u8]| {
     };
     let sim = &mut case.simulation;
     sim.duration = sim.duration.min(SPAN).min(STEPS * sim.dt);
-    let Ok(trajectory) = freedrop_hil::sim::run(&case, None, None) else {
-        return;
+    let trajectory = match freedrop_hil::sim::run(&case, None, None) {
+        Ok(t) => t,
+        // the simulation's own refusal of a state that is no longer finite is honest, but a
+        // case the loader accepts should not get there: a finding, like NaN rows
+        Err(e @ freedrop_hil::sim::SimError::Diverged(_)) => panic!("{e}\n{text}"),
+        Err(_) => return,
     };
     for (k, row) in trajectory.rows.iter().enumerate() {
         for ((name, _), v) in trajectory.columns.iter().zip(row) {

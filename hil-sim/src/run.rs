@@ -528,9 +528,8 @@ pub fn summarise(case: &Case, cfg: &RunConfig, out: &RunOutput) -> Summary {
         channels,
         target_work: out.target_report.map(|r| {
             let n = f64::from(r.counters.sampled.max(1));
-            let main = r
-                .elapsed_ns
-                .saturating_sub(r.tick_ns + r.hil_ns + r.idle_ns);
+            // (the HIL port's receive time is outside elapsed_ns: the target's clock holds)
+            let main = r.elapsed_ns.saturating_sub(r.tick_ns + r.idle_ns);
             TargetWork {
                 report: r,
                 tick_ns_per_set: r.tick_ns as f64 / n,

@@ -102,13 +102,15 @@ pub struct Report {
     pub counters: Counters,
     /// Times the sampler waited for the host.
     pub stalls: u32,
-    /// Target time from arming to the report, ns (timer time; waits for the host excluded).
+    /// Target time from arming to the report, ns (timer time; the waits for the host and the
+    /// HIL port's receive time excluded: the target's clock stands still during both).
     pub elapsed_ns: u64,
     /// Of which in the sample-timer interrupt, ns.
     pub tick_ns: u64,
-    /// Of which receiving the HIL port (not part of a real board's work), ns.
+    /// Besides: receiving the HIL port (not part of a real board's work; outside
+    /// `elapsed_ns`), ns.
     pub hil_ns: u64,
-    /// Of which asleep (WFI), ns.
+    /// Of which idle, ns.
     pub idle_ns: u64,
 }
 

@@ -12,6 +12,20 @@
 //!
 //! Once run, a missing ELF or QEMU fails the test with what to do.
 use std::path::PathBuf;
+use std::sync::{Mutex, MutexGuard};
+
+/// One QEMU run at a time within a test binary (see [`one_at_a_time`]).
+static TURN: Mutex<()> = Mutex::new(());
+
+/// Hold this while a test runs QEMU: the tests of one binary otherwise run their QEMUs side by
+/// side, two or three emulators and their host threads on a 2-core machine. The lockstep HIL
+/// port makes a run's telemetry independent of the host's speed, but not of how the host's
+/// batches bunch up: when several arrive back to back, the HIL port's receive interrupt (the
+/// HIL's own cost, above the sample timer) can take longer than one sample period and the
+/// sampler counts an overrun — seen twice on a loaded machine as one set short of 2,581.
+pub fn one_at_a_time() -> MutexGuard<'static, ()> {
+    TURN.lock().unwrap_or_else(|p| p.into_inner())
+}
 
 /// Where `cd firmware/qemu && cargo build --release` puts the ELF.
 pub const DEFAULT_ELF: &str = "firmware/qemu/target/thumbv7em-none-eabihf/release/freedrop-qemu";

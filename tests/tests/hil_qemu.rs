@@ -18,12 +18,13 @@ use freedrop_ground::case::builtin;
 use freedrop_hil::channel::LinkSpec;
 use freedrop_hil::run::{Target, run_remote, summarise};
 use freedrop_tests::Cli;
-use freedrop_tests::qemu::firmware_elf;
+use freedrop_tests::qemu::{firmware_elf, one_at_a_time};
 use std::io::{BufRead, BufReader};
 
 #[test]
 #[ignore = "needs the firmware/qemu ELF and qemu-system-arm: run by scripts/test"]
 fn runs_204_and_206_under_qemu() {
+    let _turn = one_at_a_time();
     let elf = firmware_elf();
     let dir = tempfile::tempdir().unwrap();
     for run in ["204", "206"] {
@@ -54,14 +55,14 @@ fn runs_204_and_206_under_qemu() {
             "{run}"
         );
         // the target's clock: 2,581 sets at 10,000 sets/s are 0.2581 s of it, plus the drain of
-        // at most the 8 KiB transmit queue at 92,160 bytes/s; its parts add up within it
+        // at most the 8 KiB transmit queue at 92,160 bytes/s; its parts (the HIL port apart) add up within it
         let r = w.report;
         assert!(
             r.elapsed_ns >= 258_100_000 && r.elapsed_ns < 258_100_000 + 100_000_000,
             "{run}: {r:?}"
         );
         assert!(
-            r.tick_ns + r.hil_ns + r.idle_ns <= r.elapsed_ns,
+            r.tick_ns + r.idle_ns <= r.elapsed_ns && r.hil_ns > 0,
             "{run}: {r:?}"
         );
         assert!(w.tick_ns_per_set > 100.0 && w.main_ns_per_set > 100.0);
@@ -72,6 +73,7 @@ fn runs_204_and_206_under_qemu() {
 #[test]
 #[ignore = "needs the firmware/qemu ELF and qemu-system-arm: run by scripts/test"]
 fn under_qemu_the_replay_restores_what_bit_errors_and_the_release_burst_destroyed() {
+    let _turn = one_at_a_time();
     let elf = firmware_elf();
     let dir = tempfile::tempdir().unwrap();
     let case = builtin("204").unwrap();
@@ -104,8 +106,8 @@ fn under_qemu_the_replay_restores_what_bit_errors_and_the_release_burst_destroye
     );
     assert_eq!(
         s.sets_received, 2581,
-        "{} lost after {} rounds",
-        s.sets_lost, s.replay_rounds
+        "{} lost after {} rounds; the target: {:?}",
+        s.sets_lost, s.replay_rounds, s.target_work
     );
     assert_eq!(s.count_mismatches, 0);
     assert!(s.sets_replayed > 0);
@@ -115,6 +117,7 @@ fn under_qemu_the_replay_restores_what_bit_errors_and_the_release_burst_destroye
 #[test]
 #[ignore = "needs the firmware/qemu ELF and qemu-system-arm: run by scripts/test"]
 fn the_serial_target_drives_a_board_on_two_ports() {
+    let _turn = one_at_a_time();
     let elf = firmware_elf();
     let mut qemu = Cli::new("qemu-system-arm").spawn([
         "-machine",

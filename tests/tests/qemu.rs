@@ -16,7 +16,7 @@ use freedrop_hil::channel::LinkSpec;
 use freedrop_hil::remote::{Qemu, RemoteOutput, RemoteSpec, drive};
 use freedrop_shared::hil::{LayoutKind, Setup};
 use freedrop_shared::wire::Encoding;
-use freedrop_tests::qemu::firmware_elf;
+use freedrop_tests::qemu::{firmware_elf, one_at_a_time};
 use std::time::Duration;
 
 /// A tumbling-tank-like test signal with deterministic noise.
@@ -51,6 +51,7 @@ fn setup(rate_hz: u32, encoding: Encoding, link_bytes_per_s: u32) -> Setup {
 }
 
 fn run(spec: &RemoteSpec) -> RemoteOutput {
+    let _turn = one_at_a_time();
     let elf = firmware_elf();
     let dir = tempfile::tempdir().unwrap();
     let q = Qemu::start(&elf, &dir.path().join("defmt.bin")).unwrap();

@@ -55,6 +55,12 @@ impl Timer {
         }
     }
 
+    /// Whether it runs.
+    pub fn is_enabled(self) -> bool {
+        // SAFETY: as above.
+        unsafe { read_volatile(self.reg(Self::CTRL)) & 1 == 1 }
+    }
+
     /// The count.
     pub fn value(self) -> u32 {
         // SAFETY: as above.

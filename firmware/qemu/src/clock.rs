@@ -1,7 +1,9 @@
 //! The target's clock: TIMER1 free-running at the 25 MHz peripheral clock as the time base
-//! (stopped, with the sample timer, while the sampler waits for the host, so the target's time
-//! does not depend on the host's speed); TIMER0's sample schedule; where the time goes (sample
-//! interrupt, HIL port, idle); and the main loop's idle wait, which every interrupt ends.
+//! (stopped, with the sample timer, while the sampler waits for the host, and while the HIL
+//! port receives — the HIL's own work, which a board with real sensors does not have — so the
+//! target's time depends neither on the host's speed nor on how its batches bunch up);
+//! TIMER0's sample schedule; where the time goes (sample interrupt, idle; the HIL port's
+//! receive time apart, on SysTick); and the main loop's idle wait, which every interrupt ends.
 use crate::an386::Timer;
 use core::cell::Cell;
 use core::sync::atomic::{AtomicBool, Ordering};
@@ -23,7 +25,8 @@ pub struct Clock {
     base: u64,
     /// In the sample-timer interrupt.
     pub tick: u64,
-    /// In the HIL port's receive interrupt.
+    /// In the HIL port's receive interrupt (SysTick cycles at the 25 MHz core clock: outside
+    /// the target's time, which stands still meanwhile).
     pub hil: u64,
     /// Idle in the main loop.
     pub idle: u64,
@@ -107,6 +110,54 @@ pub fn thaw() {
     TIMER1.enable(true);
 }
 
+/// Which timers [`hold`] stopped.
+#[derive(Clone, Copy)]
+pub struct Held {
+    base: bool,
+    sample: bool,
+}
+
+/// Stop the target's time while the HIL port receives (the timers that ran, to [`resume`]);
+/// a no-op where the sampler has already frozen it.
+pub fn hold() -> Held {
+    let held = Held {
+        base: TIMER1.is_enabled(),
+        sample: TIMER0.is_enabled(),
+    };
+    TIMER1.enable(false);
+    TIMER0.enable(false);
+    held
+}
+
+/// Run again what [`hold`] stopped, where it stopped: the sample deadline moves by the time
+/// held, as the time base does.
+pub fn resume(held: Held) {
+    TIMER1.enable(held.base);
+    TIMER0.enable(held.sample);
+}
+
+/// SysTick, free-running at the core clock, for the HIL port's receive time.
+pub fn start_cycle_count() {
+    // SAFETY: SysTick's registers, used by nothing else in this build.
+    let syst = unsafe { &*cortex_m::peripheral::SYST::PTR };
+    // SAFETY: as above; a 24-bit reload, the core clock, no interrupt.
+    unsafe {
+        syst.rvr.write(0x00FF_FFFF);
+        syst.cvr.write(0);
+        syst.csr.write(0b101);
+    }
+}
+
+/// SysTick's count (down, 24 bits).
+pub fn cycles() -> u32 {
+    cortex_m::peripheral::SYST::get_current()
+}
+
+/// Cycles from `start` to `end` of [`cycles`] (less than 0.67 s apart).
+pub fn cycles_between(start: u32, end: u32) -> u64 {
+    u64::from(start.wrapping_sub(end) & 0x00FF_FFFF)
+}
+
 /// Timer ticks since boot (TIMER1 counts down from u32::MAX).
 pub fn ticks(cs: CriticalSection<'_>) -> u64 {
     let cell = CLOCK.borrow(cs);
@@ -151,9 +202,10 @@ pub fn wake() {
 /// Idle until the next interrupt that wakes the main loop; the interrupts' own time is not
 /// idle time.
 pub fn idle() {
+    // (the HIL port's receive time is outside the time base: only the tick's is subtracted)
     let (t0, isr0) = critical_section::with(|cs| {
         let c = CLOCK.borrow(cs).get();
-        (ticks(cs), c.tick + c.hil)
+        (ticks(cs), c.tick)
     });
     // (not WFI: under -icount, QEMU 7.2 now and then misses the timer interrupt that
     // should end a WFI, and the sampler sees an overrun; spinning costs wall time only)
@@ -165,7 +217,7 @@ pub fn idle() {
         let t1 = ticks(cs);
         let cell = CLOCK.borrow(cs);
         let mut c = cell.get();
-        let isr = (c.tick + c.hil).saturating_sub(isr0);
+        let isr = c.tick.saturating_sub(isr0);
         c.idle += t1.saturating_sub(t0).saturating_sub(isr);
         cell.set(c);
     });

@@ -4,7 +4,7 @@
 //! cuts messages at 0x00 and files them; [`send`] and [`top_up`] talk back.
 use crate::C;
 use crate::an386::Uart;
-use crate::clock::{self, now_ticks};
+use crate::clock;
 use crate::ring::{FedSet, RING, Ring};
 use core::cell::RefCell;
 use critical_section::{CriticalSection, Mutex};
@@ -86,7 +86,11 @@ pub fn top_up(cs: CriticalSection<'_>, feed: &mut Feed, want: u32) {
 /// The HIL port's receive interrupt: cut messages at 0x00 and act on them.
 #[unsafe(no_mangle)]
 extern "C" fn UART0_RX_IRQ() {
-    let start = now_ticks();
+    // the HIL's own work: the target's time stands still meanwhile (a board reads real
+    // sensors instead), so that however the host's batches bunch up they cannot push a
+    // sample deadline past its period; counted apart, on SysTick
+    let held = clock::hold();
+    let start = clock::cycles();
     HIL.clear_interrupts();
     critical_section::with(|cs| {
         let mut rx = RX.borrow_ref_mut(cs);
@@ -104,8 +108,9 @@ extern "C" fn UART0_RX_IRQ() {
             rx.clear();
         }
     });
-    let end = now_ticks();
-    clock::account(|c| c.hil += end.wrapping_sub(start));
+    let end = clock::cycles();
+    clock::account(|c| c.hil += clock::cycles_between(start, end));
+    clock::resume(held);
 }
 
 fn message(cs: CriticalSection<'_>, rx: &mut [u8]) {

@@ -244,6 +244,7 @@ fn main() -> ! {
     let mut packer: Packer<C> = Packer::new(layout, cfg);
     let mut rate = cfg.sample_rate_hz;
     // the time base starts with the run (no wraps lost while waiting for the setup)
+    clock::start_cycle_count();
     clock::start();
     clock::start_sampling(PCLK / u64::from(rate));
     let start = now_ticks();
