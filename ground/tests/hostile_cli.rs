@@ -3,7 +3,7 @@
 //! quietly.
 //!
 //! The rows are `freedrop_tests::hostile::FREEDROP`, part of the ≥ 80-row hostile table of
-//! issue 16 (tests/src/hostile.rs, with `FREEDROP_HIL` run by hil-sim/tests/hostile_cli.rs);
+//! issue 16 (tests/src/hostile/, with `FREEDROP_HIL` run by hil-sim/tests/hostile_cli.rs);
 //! the truncated captures below and `bad_values_cli.rs` add rows built from this crate's
 //! fixtures.
 use freedrop_tests::{Cli, hostile};

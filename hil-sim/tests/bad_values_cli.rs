@@ -1,7 +1,7 @@
 //! Hostile values on `freedrop-hil`'s command line and in its input files (issue #16): each row
 //! is a command line (`{dir}` is a scratch folder), the exit code and a fragment of the message.
 //!
-//! Part of the ≥ 80-row hostile table of issue 16: the main table is tests/src/hostile.rs
+//! Part of the ≥ 80-row hostile table of issue 16: the main table is tests/src/hostile/
 //! (`FREEDROP`, `FREEDROP_HIL`, run by ground/ and hil-sim/tests/hostile_cli.rs); these rows
 //! need fixtures built in this file.
 use freedrop_tests::Cli;

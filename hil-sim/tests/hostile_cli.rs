@@ -3,7 +3,7 @@
 //! quietly.
 //!
 //! The rows are `freedrop_tests::hostile::FREEDROP_HIL`, part of the ≥ 80-row hostile table of
-//! issue 16 (tests/src/hostile.rs, with `FREEDROP` run by ground/tests/hostile_cli.rs); the
+//! issue 16 (tests/src/hostile/, with `FREEDROP` run by ground/tests/hostile_cli.rs); the
 //! cases beyond the limits below and `bad_values_cli.rs` add rows built from this crate's
 //! fixtures.
 use freedrop_tests::{Cli, hostile};
