@@ -398,19 +398,9 @@ fn malformed_case_file_exits_2_naming_file_and_line() {
 
 #[test]
 fn help_lists_every_subcommand() {
-    let out = freedrop(&["--help"]).ok();
-    // Each subcommand by its own line in the help's command list: "  NAME  description".
-    let commands: Vec<&str> = out
-        .lines()
-        .skip_while(|l| *l != "Commands:")
-        .skip(1)
-        .take_while(|l| !l.is_empty())
-        .filter_map(|l| l.split_whitespace().next())
-        .collect();
     assert_eq!(
-        commands,
-        ["scale", "decode", "listen", "reduce", "report", "help"],
-        "{out}"
+        freedrop(&["--help"]).help_commands(),
+        ["scale", "decode", "listen", "reduce", "report", "help"]
     );
     let out = freedrop(&["scale", "--help"]).ok();
     for flag in [

@@ -41,7 +41,11 @@ pub fn set_max_values(n: f64) {
 
 /// `--max-values`: a number of values from 1 to [`MAX_VALUES_CEILING`].
 pub fn parse_max_values(s: &str) -> Result<f64, String> {
-    at_most(parse_positive(s)?.max(1.0), MAX_VALUES_CEILING, "values")
+    let n = parse_positive(s)?;
+    if n < 1.0 {
+        return Err(format!("{n} values: at least 1"));
+    }
+    at_most(n, MAX_VALUES_CEILING, "values")
 }
 
 /// `--rate`, `--rates`: a sample rate greater than 0 and at most [`MAX_RATE_HZ`].
@@ -105,5 +109,6 @@ mod tests {
                 .contains("above the limit")
         );
         assert!(parse_max_values("-1").is_err());
+        assert!(parse_max_values("0.5").unwrap_err().contains("at least 1"));
     }
 }

@@ -131,19 +131,9 @@ fn bad_case_files_exit_2_naming_file_and_line() {
 
 #[test]
 fn help_lists_every_subcommand() {
-    let out = hil(&["--help"]).ok();
-    // Each subcommand by its own line in the help's command list: "  NAME  description".
-    let commands: Vec<&str> = out
-        .lines()
-        .skip_while(|l| *l != "Commands:")
-        .skip(1)
-        .take_while(|l| !l.is_empty())
-        .filter_map(|l| l.split_whitespace().next())
-        .collect();
     assert_eq!(
-        commands,
-        ["sim", "compare", "run", "film", "size", "help"],
-        "{out}"
+        hil(&["--help"]).help_commands(),
+        ["sim", "compare", "run", "film", "size", "help"]
     );
 }
 

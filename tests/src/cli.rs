@@ -360,6 +360,19 @@ impl Run {
         self.succeeds().stdout.clone()
     }
 
+    /// Assert it succeeded and printed a clap `--help`: the names in its command list, each by
+    /// its own line (`  NAME  description`), in order.
+    #[track_caller]
+    pub fn help_commands(&self) -> Vec<String> {
+        self.ok()
+            .lines()
+            .skip_while(|l| *l != "Commands:")
+            .skip(1)
+            .take_while(|l| !l.is_empty())
+            .filter_map(|l| l.split_whitespace().next().map(str::to_string))
+            .collect()
+    }
+
     /// Assert it exited with `code`.
     #[track_caller]
     pub fn fails(&self, code: i32) -> &Run {

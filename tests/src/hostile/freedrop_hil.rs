@@ -458,6 +458,16 @@ pub const FREEDROP_HIL: &[Row] = &[
         "`91` must be a finite number from 0 to 90",
     ),
     (
+        "sim --run 204 --max-values NaN",
+        2,
+        "`NaN` must be a finite number greater than 0",
+    ),
+    (
+        "sim --run 204 --max-values 1e12",
+        2,
+        "above the limit of 4000000000 values",
+    ),
+    (
         "compare --run 302 --against 101 --span 1e9",
         2,
         "`1e9` must be a finite number greater than 0 and at most 10",
