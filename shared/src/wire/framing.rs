@@ -18,25 +18,34 @@ pub fn encode<T: Serialize + ?Sized>(value: &T, out: &mut [u8]) -> Result<usize,
         .map_err(|_| WireError::BufferFull)
 }
 
-/// Decode one value from its COBS bytes (without the 0x00 delimiter), in place: COBS, the
-/// CRC, the version byte (it must be `version`: else [`WireError::Version`]), postcard, and
-/// nothing left over. The value may borrow from `buf`.
-pub fn decode<'a, T: Deserialize<'a>>(buf: &'a mut [u8], version: u8) -> Result<T, WireError> {
+/// Open one frame from its COBS bytes (without the 0x00 delimiter), in place: COBS, then the
+/// CRC. Returns the body (at least one byte: the version).
+pub fn open(buf: &mut [u8]) -> Result<&[u8], WireError> {
     let n = cobs::decode_in_place(buf).map_err(|_| WireError::Cobs)?;
     let raw = buf.get(..n).ok_or(WireError::Cobs)?;
     // body ‖ CRC-32 (little-endian); the body is at least the version byte
     let Some((body, crc)) = raw.split_last_chunk::<4>() else {
         return Err(WireError::Short);
     };
-    let Some(&first) = body.first() else {
+    if body.is_empty() {
         return Err(WireError::Short);
-    };
+    }
     if CRC.checksum(body) != u32::from_le_bytes(*crc) {
         return Err(WireError::Crc);
     }
+    Ok(body)
+}
+
+/// Decode one value from its COBS bytes (without the 0x00 delimiter), in place: COBS, the
+/// CRC, the version byte (it must be `version`: else [`WireError::Version`]), postcard, and
+/// nothing left over. The value may borrow from `buf`.
+pub fn decode<'a, T: Deserialize<'a>>(buf: &'a mut [u8], version: u8) -> Result<T, WireError> {
+    let body = open(buf)?;
     // The version byte comes first; refuse other versions before trusting the layout.
-    if first != version {
-        return Err(WireError::Version(first));
+    match body.first() {
+        Some(&v) if v == version => {}
+        Some(&v) => return Err(WireError::Version(v)),
+        None => return Err(WireError::Short),
     }
     let (value, rest): (T, &[u8]) =
         postcard::take_from_bytes(body).map_err(|_| WireError::Malformed)?;

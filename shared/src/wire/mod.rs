@@ -1,30 +1,48 @@
-//! The telemetry wire format, version 1 (`docs/wire-format.md` is the specification; this is
-//! its reference encoder and decoder, no_std and allocation-free).
+//! The telemetry wire format, version 2 (`docs/wire-format.md` is the specification; this is
+//! its reference encoder and decoder, no_std and allocation-free), and the reader of version 1
+//! ([`v1`]), so that every capture ever recorded decodes.
 //!
 //! A stream is a sequence of frames. Each frame is a postcard-serialized [`Frame`] followed by
 //! its CRC-32 (ISO-HDLC, little-endian), COBS-encoded and terminated by a 0x00 byte, so a
 //! receiver resynchronises at the next zero after any corruption. A frame carries the format
 //! version, a sequence number, a timestamp and one [`Body`]: the stream's self-description,
-//! a block of samples, an event, or (on the uplink) a command. Only the compressed sample
-//! payload is a bit-packed blob ([`samples`]); everything else is plain postcard.
+//! a block of samples of one sensor group, an event, or (on the uplink) a command. Only the
+//! compressed sample payload is a bit-packed blob ([`samples`]); everything else is plain
+//! postcard.
+//!
+//! Version 2 is built to last (spec §7): a frame of a type this decoder does not know, an
+//! event kind or command it does not know, is skipped and counted ([`Decoded::Unknown`]);
+//! bytes after the fields it knows at the end of a body are ignored and counted
+//! ([`Decoded::Frame::extra`]); codes of open enumerations ([`SensorKind`], [`Axis`],
+//! [`Encoding`]) it does not name are kept as `Other(code)`.
+mod code;
 pub mod framing;
 pub mod samples;
+pub mod v1;
 
 use core::fmt;
 use serde::{Deserialize, Serialize};
 
 pub use samples::Encoding;
 
-/// The wire-format version this code writes and reads.
-pub const VERSION: u8 = 1;
+/// The wire-format version this code writes.
+pub const VERSION: u8 = 2;
 /// Most channels a stream describes.
 pub const MAX_CHANNELS: usize = 16;
-/// Largest sample-block payload, bytes.
-pub const MAX_PAYLOAD: usize = 4096;
-/// Largest frame before COBS: header, body and CRC.
-pub const MAX_FRAME_RAW: usize = MAX_PAYLOAD + 256;
-/// Largest frame on the wire: COBS overhead and the 0x00 delimiter included.
-pub const MAX_FRAME: usize = MAX_FRAME_RAW + MAX_FRAME_RAW / 254 + 2;
+/// Most sensor groups a stream describes.
+pub const MAX_GROUPS: usize = 4;
+/// Most sample sets in one block.
+pub const MAX_SETS: usize = samples::MAX_SETS;
+/// Largest sample-block payload, bytes: 16 channels × 256 sets, each channel verbatim with its
+/// header byte (the Rice worst case; raw is 8,192).
+pub const MAX_PAYLOAD: usize = MAX_CHANNELS * (1 + 2 * MAX_SETS);
+/// Largest frame body a decoder must take (spec §1.4): a sample frame with the largest payload
+/// and every header field at its longest is 8,252 bytes; the rest is room for growth.
+pub const MAX_BODY: usize = 8320;
+/// Largest frame before COBS: body and CRC.
+pub const MAX_FRAME_RAW: usize = MAX_BODY + 4;
+/// Largest frame on the wire: COBS overhead (one byte in 254, and one) and the 0x00 delimiter.
+pub const MAX_FRAME: usize = MAX_FRAME_RAW + MAX_FRAME_RAW.div_ceil(254) + 1;
 
 /// The CRC: CRC-32/ISO-HDLC (the Ethernet/zip CRC-32).
 pub const CRC: crc::Crc<u32> = crc::Crc::<u32>::new(&crc::CRC_32_ISO_HDLC);
@@ -37,7 +55,8 @@ pub struct Frame<'a> {
     /// Frame sequence number: +1 for every frame the firmware sends (any type), wrapping;
     /// replayed blocks get new numbers.
     pub seq: u32,
-    /// Firmware timer time of the frame's content (a block: its first sample set), µs.
+    /// Firmware timer time of the frame's content (a block: its first sample), µs. For
+    /// information only: TIME comes from sample indices (spec §4).
     pub time_us: u64,
     /// Content.
     #[serde(borrow)]
@@ -52,7 +71,7 @@ pub enum Body<'a> {
     /// 0: the stream's self-description.
     #[serde(borrow)]
     Description(Description<'a>),
-    /// 1: a block of samples.
+    /// 1: a block of samples of one sensor group.
     #[serde(borrow)]
     Samples(SampleBlock<'a>),
     /// 2: an event.
@@ -60,6 +79,9 @@ pub enum Body<'a> {
     /// 3: an uplink command (ground → firmware).
     Command(Command),
 }
+
+/// Frame types this version knows (0 to 3); 4 to 127 are reserved for later versions.
+pub const FRAME_TYPES: u32 = 4;
 
 /// Firmware version.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -72,32 +94,34 @@ pub struct FirmwareVersion {
     pub patch: u8,
 }
 
-/// What a channel measures (the unit follows from it).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-pub enum SensorKind {
-    /// Linear accelerometer, g (body-measured, Eq. 19: gravity not sensed).
-    Accelerometer,
-    /// Rate gyro, rad/s.
-    RateGyro,
-    /// Angular accelerometer, rad/s².
-    AngularAccelerometer,
-    /// Temperature, °C.
-    Temperature,
-    /// Voltage, V.
-    Voltage,
+code::open_enum! {
+    /// What a channel measures (the unit follows from it).
+    SensorKind {
+        /// Linear accelerometer, g (body-measured, Eq. 19: gravity not sensed).
+        Accelerometer = 0,
+        /// Rate gyro, rad/s.
+        RateGyro = 1,
+        /// Angular accelerometer, rad/s².
+        AngularAccelerometer = 2,
+        /// Temperature, °C.
+        Temperature = 3,
+        /// Voltage, V.
+        Voltage = 4,
+    }
 }
 
-/// The body axis a channel is aligned with.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-pub enum Axis {
-    /// X_B.
-    X,
-    /// Y_B.
-    Y,
-    /// Z_B.
-    Z,
-    /// Not a vector quantity.
-    None,
+code::open_enum! {
+    /// The body axis a channel is aligned with.
+    Axis {
+        /// X_B.
+        X = 0,
+        /// Y_B.
+        Y = 1,
+        /// Z_B.
+        Z = 2,
+        /// Not a vector quantity.
+        None = 3,
+    }
 }
 
 /// One channel of the stream.
@@ -111,6 +135,8 @@ pub struct Channel<'a> {
     pub kind: SensorKind,
     /// Its axis.
     pub axis: Axis,
+    /// The sensor group it is sampled in (an index into [`Description::groups`]).
+    pub group: u8,
     /// Sensor location relative to the cg, body axes (XBNB, YBNB, ZBNB), ft.
     pub location: [f32; 3],
     /// Full-scale range, ± engineering units.
@@ -124,44 +150,116 @@ pub struct Channel<'a> {
 }
 
 impl Channel<'_> {
-    /// A count in engineering units.
+    /// A count in engineering units, in binary64 from the binary32 fields (spec §4.3).
     pub fn to_units(&self, count: i16) -> f64 {
         f64::from(self.offset) + f64::from(self.scale) * f64::from(count)
     }
 }
 
-/// The self-description, sent at start and about every second.
+/// A sensor group: channels sampled together, at one rate, with their own sample index.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Group {
+    /// Samples per second. Group 0's is the base rate; another group's is at most that.
+    pub rate_hz: u32,
+    /// Most samples in one of the group's blocks.
+    pub block_len: u16,
+}
+
+/// The self-description.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Description<'a> {
     /// Firmware version.
     pub firmware: FirmwareVersion,
     /// Model (drop store) identifier.
     pub model_id: &'a str,
-    /// Sample sets per second.
-    pub sample_rate_hz: u32,
-    /// Sample sets per block.
-    pub block_len: u16,
     /// Encoding of the blocks.
     pub encoding: Encoding,
-    /// The channels, in sample-set order.
+    /// The sensor groups; group 0 is the base group, whose index events refer to.
+    pub groups: heapless::Vec<Group, MAX_GROUPS>,
+    /// The channels, in sample-set order (a group's channels in this order within its blocks).
     #[serde(borrow)]
     pub channels: heapless::Vec<Channel<'a>, MAX_CHANNELS>,
 }
 
-/// A block of consecutive sample sets.
+impl Description<'_> {
+    /// The base rate (group 0's), samples per second; 0 if there is no group.
+    pub fn rate_hz(&self) -> u32 {
+        self.groups.first().map_or(0, |g| g.rate_hz)
+    }
+
+    /// Channels of group `g`.
+    pub fn group_channels(&self, g: u8) -> impl Iterator<Item = &Channel<'_>> + '_ {
+        self.channels.iter().filter(move |c| c.group == g)
+    }
+
+    /// The identifier sample frames name this description by: the CRC-32 of its serialized
+    /// bytes (spec §3.1).
+    pub fn id(&self) -> Result<DescriptionId, WireError> {
+        let digest = postcard::serialize_with_flavor(self, CrcOnly(CRC.digest()))
+            .map_err(|_| WireError::BufferFull)?;
+        Ok(DescriptionId(digest.finalize()))
+    }
+}
+
+/// A postcard flavor that only feeds a CRC: the identifier of a value without a buffer.
+struct CrcOnly<'c>(crc::Digest<'c, u32>);
+
+impl<'c> postcard::ser_flavors::Flavor for CrcOnly<'c> {
+    type Output = crc::Digest<'c, u32>;
+    fn try_push(&mut self, b: u8) -> postcard::Result<()> {
+        self.0.update(&[b]);
+        Ok(())
+    }
+    fn try_extend(&mut self, b: &[u8]) -> postcard::Result<()> {
+        self.0.update(b);
+        Ok(())
+    }
+    fn finalize(self) -> postcard::Result<Self::Output> {
+        Ok(self.0)
+    }
+}
+
+/// The identifier of a Description: the CRC-32 of its bytes, four bytes little-endian on the
+/// wire.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Default)]
+pub struct DescriptionId(pub u32);
+
+impl Serialize for DescriptionId {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        self.0.to_le_bytes().serialize(s)
+    }
+}
+
+impl<'de> Deserialize<'de> for DescriptionId {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        <[u8; 4]>::deserialize(d).map(|b| DescriptionId(u32::from_le_bytes(b)))
+    }
+}
+
+impl fmt::Display for DescriptionId {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{:08x}", self.0)
+    }
+}
+
+/// A block of consecutive samples of one sensor group.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SampleBlock<'a> {
-    /// Index of the first sample set since the firmware armed (wrapping).
+    /// The Description these samples need ([`Description::id`]).
+    pub description: DescriptionId,
+    /// The sensor group.
+    pub group: u8,
+    /// Index of the first sample in the group since the firmware armed (wrapping).
     pub first_sample: u32,
-    /// Sample sets in the block.
+    /// Samples (sets of the group's channels) in the block, 1 to 256.
     pub sets: u16,
-    /// Channels per set.
+    /// Channels per set: the group's channel count.
     pub channels: u8,
     /// Payload encoding.
     pub encoding: Encoding,
-    /// Bit c set: channel c saturated somewhere in this block.
+    /// Bit c set: the group's channel c saturated somewhere in this block.
     pub saturated: u32,
-    /// Sample sets the firmware could not send since it armed (cumulative).
+    /// Base-group sets the firmware could not send since it armed (cumulative).
     pub unsent: u32,
     /// A block re-sent on a replay command.
     pub replay: bool,
@@ -185,8 +283,10 @@ impl SampleBlock<'_> {
 /// An event.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Event {
-    /// The sample-set index at which it happened.
+    /// The base-group sample index at which it happened.
     pub sample: u32,
+    /// Re-sent by a replay (the original may or may not have arrived).
+    pub replay: bool,
     /// What.
     pub kind: EventKind,
 }
@@ -194,77 +294,93 @@ pub struct Event {
 /// Event kinds.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum EventKind {
-    /// The firmware armed: sample index 0 starts here.
+    /// 0: the firmware armed: every group's sample index 0 starts here.
     Armed,
-    /// Store release — the t = 0 marker.
+    /// 1: store release — the t = 0 marker.
     Release,
-    /// A sensor reported a fault.
+    /// 2: a sensor reported a fault.
     SensorFault {
         /// Channel.
         channel: u8,
         /// Driver-specific code.
         code: u8,
     },
-    /// Sample sets missed because sampling overran its period.
+    /// 3: base-group sample sets missed because sampling overran its period.
     Overrun {
         /// How many.
         missed: u32,
     },
-    /// Battery and board temperature.
+    /// 4: battery and board temperature.
     Housekeeping {
         /// Battery, mV.
         battery_mv: u16,
         /// Temperature, 0.01 °C.
         temperature_cdeg: i16,
     },
-    /// The sample rate changed (by command).
+    /// 5: the base rate changed (by command, while disarmed).
     RateChanged {
         /// New rate, sample sets per second.
         hz: u32,
     },
-    /// Reply to a ping.
+    /// 6: reply to a ping.
     Pong {
         /// The ping's token.
         token: u32,
     },
-    /// A replay finished.
+    /// 7: a replay finished.
     ReplayDone {
-        /// First sample set asked for.
+        /// The group replayed.
+        group: u8,
+        /// First sample asked for.
         from: u32,
-        /// Sample sets asked for.
+        /// Samples asked for.
         count: u32,
-        /// Sample sets no longer in the record.
+        /// Samples no longer in the record.
         missing: u32,
     },
-    /// Sampling stopped; `sample` is the number of sets taken since arming.
+    /// 8: sampling stopped; `sample` is the number of base-group sets taken since arming.
     Disarmed,
 }
+
+/// Event kinds this version knows (0 to 8).
+pub const EVENT_KINDS: u32 = 9;
 
 /// Uplink commands.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Command {
-    /// Start sampling (sample index restarts at 0).
+    /// 0: start sampling (every group's sample index restarts at 0).
     Arm,
-    /// Stop sampling.
+    /// 1: stop sampling.
     Disarm,
-    /// Change the sample rate.
+    /// 2: change the base rate; while armed, the firmware disarms, changes it and arms again.
     SetRate {
         /// Sample sets per second.
         hz: u32,
     },
-    /// Re-send recorded sample sets `from .. from + count` (and their events).
+    /// 3: re-send recorded samples `from .. from + count` of `group` (and the events among
+    /// them), re-blocked from `from` in blocks of at most `max_sets` (0: the group's block
+    /// length).
     Replay {
-        /// First sample set.
+        /// The group.
+        group: u8,
+        /// First sample.
         from: u32,
         /// How many.
         count: u32,
+        /// Most samples per replayed block (0: the group's block length).
+        max_sets: u16,
     },
-    /// Answer with a Pong event.
+    /// 4: answer with a Pong event.
     Ping {
         /// Echoed.
         token: u32,
     },
+    /// 5: send the self-description now.
+    Describe,
 }
+
+/// Commands this version knows (0 to 5).
+pub const COMMANDS: u32 = 6;
 
 /// Errors of the wire format.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -278,7 +394,7 @@ pub enum WireError {
     Short,
     /// The CRC does not match.
     Crc,
-    /// The frame is not a valid postcard `Frame` (or has bytes left over).
+    /// The frame is not a valid postcard `Frame` (or, in version 1, has bytes left over).
     Malformed,
     /// The frame's version is not one this decoder reads.
     Version(u8),
@@ -286,6 +402,8 @@ pub enum WireError {
     Truncated,
     /// A sample block is inconsistent (sizes, values out of range).
     BadBlock,
+    /// A sample block in an encoding this decoder does not know.
+    UnknownEncoding(u32),
 }
 
 impl fmt::Display for WireError {
@@ -298,15 +416,58 @@ impl fmt::Display for WireError {
             WireError::Malformed => f.write_str("malformed frame"),
             WireError::Version(v) => write!(
                 f,
-                "unsupported wire-format version {v} (this decoder reads {VERSION})"
+                "unsupported wire-format version {v} (this decoder reads 1 and {VERSION})"
             ),
             WireError::Truncated => f.write_str("sample payload truncated"),
             WireError::BadBlock => f.write_str("inconsistent sample block"),
+            WireError::UnknownEncoding(c) => write!(f, "unknown sample encoding {c}"),
         }
     }
 }
 
 impl core::error::Error for WireError {}
+
+/// What a decoder does not know in a version-2 frame that passed its CRC (skipped, counted).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Unknown {
+    /// A frame type (4 and up).
+    FrameType(u32),
+    /// An event kind (9 and up), at a base-group sample index.
+    EventKind {
+        /// The kind's code.
+        kind: u32,
+        /// The event's sample index.
+        sample: u32,
+    },
+    /// An uplink command (6 and up).
+    Command(u32),
+}
+
+/// A frame that passed COBS and its CRC, parsed.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Decoded<'a> {
+    /// A version-2 frame.
+    Frame {
+        /// The frame.
+        frame: Frame<'a>,
+        /// Bytes after the fields this version knows, at the end of the body (a later
+        /// version's additions): ignored.
+        extra: usize,
+        /// A Description's identifier, computed from its bytes as received.
+        description_id: Option<DescriptionId>,
+    },
+    /// A version-2 frame of a type, event kind or command this version does not know.
+    Unknown {
+        /// Sequence number.
+        seq: u32,
+        /// Firmware time, µs.
+        time_us: u64,
+        /// What was not known.
+        what: Unknown,
+    },
+    /// A version-1 frame.
+    V1(v1::Frame<'a>),
+}
 
 /// Serialize a frame onto `out` as it goes on the wire: postcard, CRC-32, COBS, 0x00
 /// ([`framing`]). Returns the bytes written.
@@ -315,7 +476,7 @@ pub fn encode_frame(frame: &Frame<'_>, out: &mut [u8]) -> Result<usize, WireErro
 }
 
 /// Largest uplink command frame on the wire.
-pub const MAX_COMMAND_FRAME: usize = 32;
+pub const MAX_COMMAND_FRAME: usize = 40;
 
 /// An uplink command as it goes on the wire (sequence number `seq`, time 0), onto `out`.
 pub fn encode_command(seq: u32, c: Command, out: &mut [u8]) -> Result<usize, WireError> {
@@ -330,10 +491,83 @@ pub fn encode_command(seq: u32, c: Command, out: &mut [u8]) -> Result<usize, Wir
     )
 }
 
-/// Decode one frame from its COBS bytes (without the 0x00 delimiter), in place ([`framing`]).
-/// The frame borrows from `buf`.
-pub fn decode_frame(buf: &mut [u8]) -> Result<Frame<'_>, WireError> {
-    framing::decode(buf, VERSION)
+/// Decode one frame from its COBS bytes (without the 0x00 delimiter), in place: COBS, CRC,
+/// then by its version byte a version-2 or a version-1 frame ([`Decoded`]); another version is
+/// [`WireError::Version`]. The frame borrows from `buf`.
+pub fn decode_frame(buf: &mut [u8]) -> Result<Decoded<'_>, WireError> {
+    let body = framing::open(buf)?;
+    match body.first() {
+        Some(&VERSION) => parse(body),
+        Some(&v1::VERSION) => v1::parse(body).map(Decoded::V1),
+        Some(&v) => Err(WireError::Version(v)),
+        None => Err(WireError::Short),
+    }
+}
+
+/// The frame header: version, sequence number, time, frame type.
+type Header = (u8, u32, u64, u32);
+
+/// Parse a version-2 body (CRC checked, version byte 2).
+fn parse(body: &[u8]) -> Result<Decoded<'_>, WireError> {
+    let ((_, seq, time_us, kind), rest): (Header, &[u8]) =
+        postcard::take_from_bytes(body).map_err(|_| WireError::Malformed)?;
+    let unknown = |what| {
+        Ok(Decoded::Unknown {
+            seq,
+            time_us,
+            what,
+        })
+    };
+    let frame = |body, left: &[u8], description_id| {
+        Ok(Decoded::Frame {
+            frame: Frame {
+                version: VERSION,
+                seq,
+                time_us,
+                body,
+            },
+            extra: left.len(),
+            description_id,
+        })
+    };
+    let malformed = |_| WireError::Malformed;
+    match kind {
+        0 => {
+            let (d, left): (Description<'_>, &[u8]) =
+                postcard::take_from_bytes(rest).map_err(malformed)?;
+            // the identifier covers the Description's bytes as sent, additions included
+            let id = DescriptionId(CRC.checksum(rest));
+            frame(Body::Description(d), left, Some(id))
+        }
+        1 => {
+            let (b, left) = postcard::take_from_bytes(rest).map_err(malformed)?;
+            frame(Body::Samples(b), left, None)
+        }
+        2 => match postcard::take_from_bytes::<Event>(rest) {
+            Ok((e, left)) => frame(Body::Event(e), left, None),
+            Err(_) => {
+                let ((sample, _replay, code), _): ((u32, bool, u32), _) =
+                    postcard::take_from_bytes(rest).map_err(malformed)?;
+                if code >= EVENT_KINDS {
+                    unknown(Unknown::EventKind { kind: code, sample })
+                } else {
+                    Err(WireError::Malformed)
+                }
+            }
+        },
+        3 => match postcard::take_from_bytes::<Command>(rest) {
+            Ok((c, left)) => frame(Body::Command(c), left, None),
+            Err(_) => {
+                let (code, _): (u32, _) = postcard::take_from_bytes(rest).map_err(malformed)?;
+                if code >= COMMANDS {
+                    unknown(Unknown::Command(code))
+                } else {
+                    Err(WireError::Malformed)
+                }
+            }
+        },
+        k => unknown(Unknown::FrameType(k)),
+    }
 }
 
 #[cfg(test)]
@@ -359,6 +593,7 @@ mod tests {
                         SensorKind::RateGyro
                     },
                     axis: [Axis::X, Axis::Y, Axis::Z][i % 3],
+                    group: if i < 3 { 1 } else { 0 },
                     location: [0.0, 0.0, 0.0],
                     range: if i < 3 { 200.0 } else { 349.0 },
                     scale: if i < 3 { 0.049 } else { 0.0107 },
@@ -367,16 +602,28 @@ mod tests {
                 })
                 .unwrap();
         }
+        let mut groups = heapless::Vec::new();
+        groups
+            .push(Group {
+                rate_hz: 10_000,
+                block_len: 128,
+            })
+            .unwrap();
+        groups
+            .push(Group {
+                rate_hz: 3200,
+                block_len: 41,
+            })
+            .unwrap();
         Description {
             firmware: FirmwareVersion {
                 major: 0,
-                minor: 1,
+                minor: 2,
                 patch: 0,
             },
             model_id: "TANK600-1/15",
-            sample_rate_hz: 10_000,
-            block_len: 64,
             encoding: Encoding::Rice,
+            groups,
             channels,
         }
     }
@@ -388,14 +635,33 @@ mod tests {
         buf
     }
 
+    /// The frame, decoded back: a known version-2 frame with nothing left over.
+    fn back(w: &mut [u8]) -> Frame<'_> {
+        let len = w.len() - 1;
+        match decode_frame(&mut w[..len]).unwrap() {
+            Decoded::Frame { frame, extra: 0, .. } => frame,
+            other => panic!("{other:?}"),
+        }
+    }
+
+    /// A body as it goes on the wire, with its CRC and COBS (no delimiter).
+    fn frame_of(body: &[u8]) -> Vec<u8> {
+        let mut with_crc = body.to_vec();
+        with_crc.extend_from_slice(&CRC.checksum(body).to_le_bytes());
+        let mut enc = vec![0u8; with_crc.len() + with_crc.len() / 254 + 2];
+        let n = cobs::encode(&with_crc, &mut enc);
+        enc.truncate(n);
+        enc
+    }
+
     #[test]
     fn frames_round_trip_and_are_delimited() {
         let d = description();
-        let samples: Vec<i16> = (0..64 * 6)
+        let samples: Vec<i16> = (0..64 * 3)
             .map(|i| ((i * 7919) % 2001 - 1000) as i16)
             .collect();
         let mut payload = vec![0u8; MAX_PAYLOAD];
-        let n = samples::encode(&samples, 6, Encoding::Rice, &mut payload).unwrap();
+        let n = samples::encode(&samples, 3, Encoding::Rice, &mut payload).unwrap();
         let frames = [
             Frame {
                 version: VERSION,
@@ -408,9 +674,11 @@ mod tests {
                 seq: 1,
                 time_us: 6400,
                 body: Body::Samples(SampleBlock {
+                    description: d.id().unwrap(),
+                    group: 0,
                     first_sample: 64,
                     sets: 64,
-                    channels: 6,
+                    channels: 3,
                     encoding: Encoding::Rice,
                     saturated: 0b100,
                     unsent: 3,
@@ -424,6 +692,7 @@ mod tests {
                 time_us: u64::MAX,
                 body: Body::Event(Event {
                     sample: 7,
+                    replay: true,
                     kind: EventKind::Release,
                 }),
             },
@@ -432,8 +701,10 @@ mod tests {
                 seq: 9,
                 time_us: 1,
                 body: Body::Command(Command::Replay {
+                    group: 1,
                     from: 100,
                     count: 640,
+                    max_sets: 16,
                 }),
             },
         ];
@@ -441,15 +712,117 @@ mod tests {
             let mut w = wire(f);
             assert_eq!(w.last(), Some(&0u8));
             assert!(!w[..w.len() - 1].contains(&0), "no zero inside a frame");
-            let len = w.len() - 1;
-            let back = decode_frame(&mut w[..len]).unwrap();
-            assert_eq!(&back, f);
-            if let Body::Samples(b) = back.body {
-                let mut out = vec![0i16; 64 * 6];
+            let b = back(&mut w);
+            assert_eq!(&b, f);
+            if let Body::Samples(b) = b.body {
+                let mut out = vec![0i16; 64 * 3];
                 b.decode(&mut out).unwrap();
                 assert_eq!(out, samples);
             }
         }
+    }
+
+    #[test]
+    fn a_description_is_named_by_the_crc_of_its_bytes() {
+        let d = description();
+        let mut w = wire(&Frame {
+            version: VERSION,
+            seq: 3,
+            time_us: 9,
+            body: Body::Description(d.clone()),
+        });
+        let len = w.len() - 1;
+        let Ok(Decoded::Frame {
+            description_id: Some(id),
+            ..
+        }) = decode_frame(&mut w[..len])
+        else {
+            panic!("a description")
+        };
+        assert_eq!(id, d.id().unwrap());
+        // the bytes after the frame type: postcard of the Description
+        let mut raw = vec![0u8; 2048];
+        let bytes = postcard::to_slice(&d, &mut raw).unwrap();
+        assert_eq!(id.0, CRC.checksum(bytes));
+        // every field counts
+        let mut e = d.clone();
+        e.channels[4].offset = 1e-6;
+        assert_ne!(e.id().unwrap(), id);
+    }
+
+    #[test]
+    fn what_a_later_version_adds_is_skipped_and_counted() {
+        // header: version 2, seq 5, time 300 (0xAC 0x02)
+        let head = [0x02, 0x05, 0xAC, 0x02];
+        // a frame type this version does not know
+        let mut f = frame_of(&[&head[..], &[0x09, 0x01, 0x02]].concat());
+        assert_eq!(
+            decode_frame(&mut f),
+            Ok(Decoded::Unknown {
+                seq: 5,
+                time_us: 300,
+                what: Unknown::FrameType(9)
+            })
+        );
+        // an event kind this version does not know: sample 7, live, kind 20
+        let mut f = frame_of(&[&head[..], &[0x02, 0x07, 0x00, 0x14, 0x33]].concat());
+        assert_eq!(
+            decode_frame(&mut f),
+            Ok(Decoded::Unknown {
+                seq: 5,
+                time_us: 300,
+                what: Unknown::EventKind { kind: 20, sample: 7 }
+            })
+        );
+        // a Release with two bytes a later version appended
+        let mut f = frame_of(&[&head[..], &[0x02, 0x07, 0x00, 0x01, 0xEE, 0x01]].concat());
+        let Ok(Decoded::Frame { frame, extra, .. }) = decode_frame(&mut f) else {
+            panic!()
+        };
+        assert_eq!(extra, 2);
+        assert_eq!(
+            frame.body,
+            Body::Event(Event {
+                sample: 7,
+                replay: false,
+                kind: EventKind::Release
+            })
+        );
+        // a sensor kind and an axis this version does not name: kept
+        let mut d = description();
+        d.channels[0].kind = SensorKind::Other(40);
+        d.channels[0].axis = Axis::Other(7);
+        let mut w = wire(&Frame {
+            version: VERSION,
+            seq: 1,
+            time_us: 2,
+            body: Body::Description(d.clone()),
+        });
+        assert_eq!(back(&mut w).body, Body::Description(d));
+        // another version: refused by name
+        let mut f = frame_of(&[0x03, 0x05, 0xAC, 0x02, 0x02]);
+        assert_eq!(decode_frame(&mut f), Err(WireError::Version(3)));
+    }
+
+    #[test]
+    fn version_1_frames_still_decode() {
+        // docs/wire-format.md, Version 1: the Event frame {seq 5, time 300, Release at 7}
+        let mut f = frame_of(&[0x01, 0x05, 0xAC, 0x02, 0x02, 0x07, 0x01]);
+        assert_eq!(
+            decode_frame(&mut f),
+            Ok(Decoded::V1(v1::Frame {
+                version: 1,
+                seq: 5,
+                time_us: 300,
+                body: v1::Body::Event(v1::Event {
+                    sample: 7,
+                    kind: v1::EventKind::Release
+                })
+            }))
+        );
+        // version 1 allows nothing left over
+        let mut f = frame_of(&[0x01, 0x05, 0xAC, 0x02, 0x02, 0x07, 0x01, 0x00]);
+        assert_eq!(decode_frame(&mut f), Err(WireError::Malformed));
     }
 
     #[test]
@@ -460,6 +833,7 @@ mod tests {
             time_us: 123,
             body: Body::Event(Event {
                 sample: 1,
+                replay: false,
                 kind: EventKind::Overrun { missed: 2 },
             }),
         };
@@ -478,80 +852,83 @@ mod tests {
                 );
             }
         }
-        // Another version is refused by name.
-        let mut raw = vec![0u8; 64];
-        let body = postcard::to_slice(
-            &Frame {
-                version: 2,
-                ..f.clone()
-            },
-            &mut raw,
-        )
-        .unwrap()
-        .to_vec();
-        let mut with_crc = body.clone();
-        with_crc.extend_from_slice(&CRC.checksum(&body).to_le_bytes());
-        let mut enc = vec![0u8; 80];
-        let n = cobs::encode(&with_crc, &mut enc);
-        assert_eq!(decode_frame(&mut enc[..n]), Err(WireError::Version(2)));
     }
 
     #[test]
     fn the_specification_example() {
         // docs/wire-format.md §6
         let f = Frame {
-            version: 1,
+            version: 2,
             seq: 5,
             time_us: 300,
             body: Body::Event(Event {
                 sample: 7,
+                replay: false,
                 kind: EventKind::Release,
             }),
         };
         let mut raw = [0u8; 16];
         let body = postcard::to_slice(&f, &mut raw).unwrap().to_vec();
-        assert_eq!(body, [0x01, 0x05, 0xAC, 0x02, 0x02, 0x07, 0x01]);
+        assert_eq!(body, [0x02, 0x05, 0xAC, 0x02, 0x02, 0x07, 0x00, 0x01]);
         // CRC-32/ISO-HDLC's check value, then the frame as the spec builds it.
         assert_eq!(CRC.checksum(b"123456789"), 0xCBF4_3926);
-        let mut with_crc = body.clone();
-        with_crc.extend_from_slice(&CRC.checksum(&body).to_le_bytes());
-        let mut enc = vec![0u8; 32];
-        let n = cobs::encode(&with_crc, &mut enc);
-        enc.truncate(n);
+        assert_eq!(CRC.checksum(&body), 0xB960_9BDE);
+        let mut enc = frame_of(&body);
         enc.push(0);
         assert_eq!(wire(&f), enc);
+        assert_eq!(
+            enc,
+            [0x07, 0x02, 0x05, 0xAC, 0x02, 0x02, 0x07, 0x06, 0x01, 0xDE, 0x9B, 0x60, 0xB9, 0x00]
+        );
     }
 
     #[test]
     fn the_largest_frame_fits() {
-        let samples = vec![i16::MIN; 227 * 9]; // raw payload 4086 bytes
+        // 16 channels × 256 sets of full-scale noise: every channel verbatim
+        let mut x = 12345u32;
+        let samples: Vec<i16> = (0..256 * 16)
+            .map(|_| {
+                x ^= x << 13;
+                x ^= x >> 17;
+                x ^= x << 5;
+                x as i16
+            })
+            .collect();
         let mut payload = vec![0u8; MAX_PAYLOAD];
-        let n = samples::encode(&samples, 9, Encoding::Raw, &mut payload).unwrap();
+        let n = samples::encode(&samples, 16, Encoding::Rice, &mut payload).unwrap();
+        assert_eq!(n, MAX_PAYLOAD);
         let f = Frame {
             version: VERSION,
             seq: u32::MAX,
             time_us: u64::MAX,
             body: Body::Samples(SampleBlock {
+                description: DescriptionId(u32::MAX),
+                group: u8::MAX,
                 first_sample: u32::MAX,
-                sets: 227,
-                channels: 9,
-                encoding: Encoding::Raw,
+                sets: 256,
+                channels: 16,
+                encoding: Encoding::Rice,
                 saturated: u32::MAX,
                 unsent: u32::MAX,
                 replay: true,
                 data: &payload[..n],
             }),
         };
+        let mut raw = vec![0u8; MAX_BODY];
+        let body = postcard::to_slice(&f, &mut raw).unwrap();
+        assert_eq!(body.len(), 8252, "the spec's largest sample body");
+        assert!(body.len() <= MAX_BODY);
         let w = wire(&f);
         assert!(w.len() <= MAX_FRAME);
+        assert_eq!(MAX_FRAME, 8358);
     }
 
     proptest! {
         /// Any sample sequence → sample frame on the wire → decoder: identical counts, both
         /// encodings, any block length and channel count.
         #[test]
-        fn sample_frames_round_trip(channels in 1usize..=16, sets in 1usize..=128, seed in any::<u64>(),
-                                    rice in any::<bool>(), first in any::<u32>(), sat in any::<u32>()) {
+        fn sample_frames_round_trip(channels in 1usize..=16, sets in 1usize..=256, seed in any::<u64>(),
+                                    rice in any::<bool>(), first in any::<u32>(), sat in any::<u32>(), group in 0u8..4) {
             let mut x = seed | 1;
             let samples: Vec<i16> = (0..channels * sets)
                 .map(|i| { x ^= x << 13; x ^= x >> 7; x ^= x << 17; if seed % 3 == 0 { x as i16 } else { ((i as i64 * 37) % 500) as i16 + (x % 5) as i16 } })
@@ -563,13 +940,13 @@ mod tests {
                 version: VERSION,
                 seq: seed as u32,
                 time_us: seed,
-                body: Body::Samples(SampleBlock { first_sample: first, sets: sets as u16, channels: channels as u8, encoding: enc, saturated: sat, unsent: 0, replay: rice, data: &payload[..n] }),
+                body: Body::Samples(SampleBlock { description: DescriptionId(seed as u32), group, first_sample: first, sets: sets as u16, channels: channels as u8, encoding: enc, saturated: sat, unsent: 0, replay: rice, data: &payload[..n] }),
             };
             let mut w = wire(&f);
-            let len = w.len() - 1;
-            let back = decode_frame(&mut w[..len]).unwrap();
-            prop_assert_eq!(&back, &f);
-            let Body::Samples(b) = back.body else { panic!("a sample frame") };
+            prop_assert!(w.len() <= MAX_FRAME);
+            let b = back(&mut w);
+            prop_assert_eq!(&b, &f);
+            let Body::Samples(b) = b.body else { panic!("a sample frame") };
             let mut out = vec![0i16; channels * sets];
             b.decode(&mut out).unwrap();
             prop_assert_eq!(out, samples);
@@ -581,7 +958,7 @@ mod tests {
         }
 
         #[test]
-        fn events_and_commands_round_trip(seq in any::<u32>(), t in any::<u64>(), sample in any::<u32>(), a in any::<u32>(), b in any::<u32>(), which in 0u8..9) {
+        fn events_and_commands_round_trip(seq in any::<u32>(), t in any::<u64>(), sample in any::<u32>(), a in any::<u32>(), b in any::<u32>(), which in 0u8..9, replay in any::<bool>()) {
             let kind = match which {
                 0 => EventKind::Armed,
                 1 => EventKind::Release,
@@ -591,13 +968,13 @@ mod tests {
                 5 => EventKind::RateChanged { hz: a },
                 6 => EventKind::Pong { token: a },
                 7 => EventKind::Disarmed,
-                _ => EventKind::ReplayDone { from: a, count: b, missing: a ^ b },
+                _ => EventKind::ReplayDone { group: b as u8, from: a, count: b, missing: a ^ b },
             };
-            for body in [Body::Event(Event { sample, kind }), Body::Command(Command::Replay { from: a, count: b }), Body::Command(Command::SetRate { hz: a })] {
+            for body in [Body::Event(Event { sample, replay, kind }), Body::Command(Command::Replay { group: a as u8, from: a, count: b, max_sets: b as u16 }), Body::Command(Command::SetRate { hz: a }), Body::Command(Command::Describe)] {
                 let f = Frame { version: VERSION, seq, time_us: t, body };
                 let mut w = wire(&f);
-                let len = w.len() - 1;
-                prop_assert_eq!(decode_frame(&mut w[..len]).unwrap(), f);
+                prop_assert!(w.len() <= MAX_COMMAND_FRAME || !matches!(f.body, Body::Command(_)));
+                prop_assert_eq!(back(&mut w), f);
             }
         }
     }

@@ -6,13 +6,15 @@
 //! Samples are sample-major: `samples[set * channels + channel]`.
 use super::WireError;
 
-/// Sample-block encodings.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-pub enum Encoding {
-    /// Packed little-endian i16, sample-major.
-    Raw,
-    /// Fixed predictor (order 0–3) + Rice-coded residuals, per channel.
-    Rice,
+super::code::open_enum! {
+    /// Sample-block encodings (`docs/wire-format.md` §5): an unknown code is kept, and a block in
+    /// it is counted and not decoded.
+    Encoding {
+        /// Packed little-endian i16, sample-major.
+        Raw = 0,
+        /// Fixed predictor (order 0–3) + Rice-coded residuals, per channel.
+        Rice = 1,
+    }
 }
 
 /// Rice parameter value meaning "this channel is stored verbatim".
@@ -232,6 +234,7 @@ pub fn encode(
             Ok(n)
         }
         Encoding::Rice => encode_rice(samples, channels, out),
+        Encoding::Other(c) => Err(WireError::UnknownEncoding(c)),
     }
 }
 
@@ -404,6 +407,7 @@ pub fn decode(
             }
             Ok(())
         }
+        Encoding::Other(c) => Err(WireError::UnknownEncoding(c)),
     }
 }
 
