@@ -275,7 +275,7 @@ impl Assembly {
                 s.replay,
                 s.unsent,
             ),
-            Content::Event { sample, kind } => {
+            Content::Event { sample, kind, .. } => {
                 if *kind == EventKind::Armed {
                     // A replay re-sends the Armed event of its range, with its original time:
                     // that is not a new arming.
@@ -317,6 +317,7 @@ impl Assembly {
                 }
             }
             Content::Command(_) => self.commands += 1,
+            Content::Skipped(_) => {}
         }
     }
 
@@ -516,8 +517,15 @@ mod tests {
             scale: 1.0,
             offset: 0.0,
             saturation: 100,
+            group: 0,
         };
         DescriptionInfo {
+            id: freedrop_shared::wire::DescriptionId(7),
+            version: 1,
+            groups: vec![crate::deframe::GroupInfo {
+                rate_hz: 1000,
+                block_len: 2,
+            }],
             firmware: "0.1.0".into(),
             model_id: "M".into(),
             sample_rate_hz: 1000,
@@ -530,6 +538,7 @@ mod tests {
         Good {
             offset: u64::from(seq) * 10,
             len: 10,
+            version: 1,
             seq,
             time_us: u64::from(seq),
             content,
@@ -538,6 +547,8 @@ mod tests {
 
     fn block(first: u32) -> Content {
         Content::Samples(Samples {
+            description: None,
+            group: 0,
             first_sample: first,
             channels: 1,
             counts: vec![1, 2],
@@ -574,6 +585,7 @@ mod tests {
         assert_eq!(desc().fault(), None);
         let mut d = desc();
         d.sample_rate_hz = 0;
+        d.groups[0].rate_hz = 0;
         assert_eq!(d.fault().as_deref(), Some("sample_rate_hz is 0"));
         for bad in [f32::NAN, f32::INFINITY, 0.0] {
             let mut d = desc();

@@ -392,12 +392,22 @@ pub fn event_text(k: &EventKind) -> (&'static str, String) {
         EventKind::RateChanged { hz } => ("RATE_CHANGED", format!("{hz} sets/s")),
         EventKind::Pong { token } => ("PONG", format!("token {token}")),
         EventKind::ReplayDone {
+            group: 0,
             from,
             count,
             missing,
         } => (
             "REPLAY_DONE",
             format!("from {from} count {count} missing {missing}"),
+        ),
+        EventKind::ReplayDone {
+            group,
+            from,
+            count,
+            missing,
+        } => (
+            "REPLAY_DONE",
+            format!("group {group} from {from} count {count} missing {missing}"),
         ),
     }
 }

@@ -1,15 +1,31 @@
-//! Cutting a received byte stream into frames (`docs/wire-format.md` §1): split at every 0x00,
-//! decode each piece with `shared::wire`, keep each frame's byte offset in the stream, and
-//! account for every byte that did not make a good frame. Works incrementally (live capture)
-//! or on a whole file.
+//! Cutting a received byte stream into frames (`docs/wire-format.md` §1, rules S1–S5): split
+//! at every 0x00, decode each piece with `shared::wire` (version 2 or version 1), keep each
+//! frame's byte offset in the stream, and account for every byte that did not make a good
+//! frame. Works incrementally (live capture, or a file read in chunks) in bounded memory.
 //!
-//! A piece that fails is never used. When its failure could be a lost delimiter (two frames
-//! run together), the longest suffix that is a valid frame on its own is recovered: a COBS
-//! frame ending at the piece's end must start at a position whose chain of COBS codes lands
-//! exactly on that end, and only such positions are CRC-checked (a false frame would also have
-//! to pass the CRC-32: odds of 2⁻³²).
-use freedrop_shared::wire::{self, Body, Command, EventKind, Frame, MAX_FRAME, WireError};
+//! - S1: every piece is decoded, the first one too; a failing first piece is
+//!   `leading_partial` (the capture began inside a frame), not a link error.
+//! - S2: an empty piece is idle fill.
+//! - S3: bytes after the last 0x00 at the end of the stream are decoded as a piece: valid, the
+//!   frame is used (its delimiter was cut); invalid, `trailing_partial`.
+//! - S4: a failed piece may hold frames whose delimiter was lost. HEAD first: along the COBS
+//!   code chain from byte 0, the first position p at which bytes `[0, p)` are a valid frame
+//!   gives that frame; byte p (the corrupted delimiter) is skipped and `(p, len)` is a new
+//!   piece. Else TAIL: the smallest start whose chain lands exactly on the end and whose bytes
+//!   to the end are a valid frame; the bytes before it are rejected with the piece's reason.
+//!   A false frame would have to pass the CRC-32 (odds 2⁻³²).
+//! - S5: a piece longer than any frame is `too_long` (recovery still tried); pending bytes
+//!   with no delimiter beyond 2 × `MAX_FRAME` are dropped oldest first, counted `too_long`.
+//!
+//! Frames of a type, event kind or command this version does not know pass their CRC: they
+//! are good frames ([`Content::Skipped`]), counted by code in [`DeframeStats::unknown`];
+//! a sample block in an unknown encoding likewise (its sets are missing). Frames with bytes
+//! after the fields this version knows are counted `extended_frames`.
+use freedrop_shared::wire::{
+    self, Body, Command, Decoded, DescriptionId, EventKind, MAX_FRAME, Unknown, WireError, v1,
+};
 use serde::Serialize;
+use std::collections::BTreeMap;
 
 /// An owned channel description.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -32,21 +48,56 @@ pub struct ChannelInfo {
     pub offset: f32,
     /// Saturation count.
     pub saturation: i16,
+    /// The sensor group it is sampled in (0 for version-1 streams).
+    pub group: u8,
 }
 
-/// An owned self-description.
+impl ChannelInfo {
+    /// A count in engineering units, in binary64 from the binary32 fields (S13).
+    pub fn to_units(&self, count: i16) -> f64 {
+        f64::from(self.offset) + f64::from(self.scale) * f64::from(count)
+    }
+
+    /// Whether a count is at the channel's saturation.
+    pub fn saturated(&self, count: i16) -> bool {
+        count.unsigned_abs() >= self.saturation.unsigned_abs()
+    }
+}
+
+/// An owned sensor group.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub struct GroupInfo {
+    /// Samples per second.
+    pub rate_hz: u32,
+    /// Most samples per block.
+    pub block_len: u16,
+}
+
+/// An owned self-description (version 2, or version 1 mapped onto one group).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct DescriptionInfo {
+    /// The identifier sample frames name it by (version 1: the CRC-32 of its serialized bytes,
+    /// for keying only — version-1 sample frames name no Description).
+    #[serde(serialize_with = "id_hex")]
+    pub id: DescriptionId,
+    /// The wire-format version it came in (1 or 2).
+    pub version: u8,
     /// Firmware version "major.minor.patch".
     pub firmware: String,
     /// Model id.
     pub model_id: String,
-    /// Sample sets per second.
+    /// The base rate (group 0's), sample sets per second.
     pub sample_rate_hz: u32,
-    /// Sets per block.
+    /// Group 0's block length.
     pub block_len: u16,
-    /// Channels.
+    /// The sensor groups (version 1: one, at the stream's rate).
+    pub groups: Vec<GroupInfo>,
+    /// Channels, in Description order.
     pub channels: Vec<ChannelInfo>,
+}
+
+fn id_hex<S: serde::Serializer>(id: &DescriptionId, s: S) -> Result<S::Ok, S::Error> {
+    s.collect_str(id)
 }
 
 /// The reject reason of a CRC-valid Description that cannot put counts into units
@@ -54,14 +105,28 @@ pub struct DescriptionInfo {
 pub const BAD_DESCRIPTION: &str = "description";
 
 impl DescriptionInfo {
-    /// Why this description cannot put counts into units, if it cannot: a sample rate of 0
-    /// (no time axis), or a channel whose scale is not a finite non-zero number or whose offset
-    /// is not finite.
+    /// Why this description cannot put counts into units, if it cannot: no group, a rate of 0
+    /// (no time axis), a channel in a group that does not exist, or a channel whose scale is
+    /// not a finite non-zero number or whose offset is not finite.
     pub fn fault(&self) -> Option<String> {
-        if self.sample_rate_hz == 0 {
+        if self.groups.is_empty() {
+            return Some("no sensor group".into());
+        }
+        if self.version == 1 && self.sample_rate_hz == 0 {
             return Some("sample_rate_hz is 0".into());
         }
+        if let Some(g) = self.groups.iter().position(|g| g.rate_hz == 0) {
+            return Some(format!("group {g}: rate_hz is 0"));
+        }
         self.channels.iter().find_map(|c| {
+            if usize::from(c.group) >= self.groups.len() {
+                return Some(format!(
+                    "channel {}: group {} of {} group(s)",
+                    c.name,
+                    c.group,
+                    self.groups.len()
+                ));
+            }
             let scale_ok = c.scale.is_finite() && c.scale != 0.0;
             (!scale_ok || !c.offset.is_finite()).then(|| {
                 format!(
@@ -71,12 +136,26 @@ impl DescriptionInfo {
             })
         })
     }
+
+    /// The channels of group `g`, in order.
+    pub fn group_channels(&self, g: u8) -> impl Iterator<Item = &ChannelInfo> + '_ {
+        self.channels.iter().filter(move |c| c.group == g)
+    }
+
+    /// The rate of group `g`, samples per second.
+    pub fn group_rate(&self, g: u8) -> Option<u32> {
+        self.groups.get(usize::from(g)).map(|g| g.rate_hz)
+    }
 }
 
 /// A decoded sample block, counts decoded.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Samples {
-    /// First sample-set index (as on the wire).
+    /// The Description it names (None: a version-1 block, which names none).
+    pub description: Option<DescriptionId>,
+    /// The sensor group (0 in version 1).
+    pub group: u8,
+    /// First sample index of the group (as on the wire).
     pub first_sample: u32,
     /// Channels per set.
     pub channels: usize,
@@ -90,6 +169,42 @@ pub struct Samples {
     pub replay: bool,
 }
 
+impl Samples {
+    /// Sets (samples of the group) in the block.
+    pub fn sets(&self) -> usize {
+        self.counts.len().checked_div(self.channels).unwrap_or(0)
+    }
+}
+
+/// What a good frame held that this decoder does not know (skipped, counted).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Skip {
+    /// A frame type.
+    FrameType(u32),
+    /// An event kind, at a base index.
+    EventKind {
+        /// The kind's code.
+        kind: u32,
+        /// Its sample index.
+        sample: u32,
+    },
+    /// An uplink command.
+    Command(u32),
+    /// A sample block in an encoding this decoder does not know: its sets are missing.
+    Encoding {
+        /// The encoding's code.
+        code: u32,
+        /// The Description it names.
+        description: Option<DescriptionId>,
+        /// Group.
+        group: u8,
+        /// First sample.
+        first_sample: u32,
+        /// Sets.
+        sets: u16,
+    },
+}
+
 /// A good frame's content.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Content {
@@ -99,13 +214,18 @@ pub enum Content {
     Samples(Samples),
     /// Event at a sample index.
     Event {
-        /// Sample index.
+        /// Base-group sample index.
         sample: u32,
         /// Kind.
         kind: EventKind,
+        /// Re-sent by a replay (version 2; always false in version 1).
+        replay: bool,
     },
-    /// An uplink command seen in the stream.
+    /// An uplink command seen in the stream (version 1's mapped to version 2's: a replay of
+    /// group 0, in blocks of the block length).
     Command(Command),
+    /// Something this version does not know, skipped.
+    Skipped(Skip),
 }
 
 /// A good frame.
@@ -115,6 +235,8 @@ pub struct Good {
     pub offset: u64,
     /// Bytes on the wire, delimiter included.
     pub len: usize,
+    /// Wire-format version (1 or 2).
+    pub version: u8,
     /// Sequence number.
     pub seq: u32,
     /// Firmware time, µs.
@@ -134,6 +256,18 @@ pub enum Reject {
     TooLong,
     /// COBS, CRC, structure, version or payload failure.
     Wire(&'static str),
+}
+
+impl Reject {
+    /// The key it is counted under in [`DeframeStats::rejected`].
+    pub fn key(self) -> &'static str {
+        match self {
+            Reject::LeadingPartial => "leading_partial",
+            Reject::TrailingPartial => "trailing_partial",
+            Reject::TooLong => "too_long",
+            Reject::Wire(w) => w,
+        }
+    }
 }
 
 /// A rejected piece.
@@ -168,79 +302,321 @@ fn wire_reason(e: WireError) -> &'static str {
     }
 }
 
-fn owned(f: &Frame<'_>) -> Result<Content, WireError> {
-    Ok(match &f.body {
-        Body::Description(d) => Content::Description(DescriptionInfo {
-            firmware: format!(
-                "{}.{}.{}",
-                d.firmware.major, d.firmware.minor, d.firmware.patch
-            ),
-            model_id: d.model_id.to_string(),
-            sample_rate_hz: d.sample_rate_hz,
-            block_len: d.block_len,
-            channels: d
-                .channels
-                .iter()
-                .map(|c| ChannelInfo {
-                    name: c.name.to_string(),
-                    part: c.part.to_string(),
-                    kind: format!("{:?}", c.kind),
-                    axis: format!("{:?}", c.axis),
-                    location: c.location,
-                    range: c.range,
-                    scale: c.scale,
-                    offset: c.offset,
-                    saturation: c.saturation,
-                })
-                .collect(),
-        }),
-        Body::Samples(b) => {
-            let n = usize::from(b.sets) * usize::from(b.channels);
-            let mut counts = vec![0i16; n];
-            b.decode(&mut counts)?;
-            Content::Samples(Samples {
-                first_sample: b.first_sample,
-                channels: usize::from(b.channels),
-                counts,
-                saturated: b.saturated,
-                unsent: b.unsent,
-                replay: b.replay,
+fn firmware(f: &wire::FirmwareVersion) -> String {
+    format!("{}.{}.{}", f.major, f.minor, f.patch)
+}
+
+fn owned_v2(d: &wire::Description<'_>, id: DescriptionId) -> DescriptionInfo {
+    let groups: Vec<GroupInfo> = d
+        .groups
+        .iter()
+        .map(|g| GroupInfo {
+            rate_hz: g.rate_hz,
+            block_len: g.block_len,
+        })
+        .collect();
+    DescriptionInfo {
+        id,
+        version: wire::VERSION,
+        firmware: firmware(&d.firmware),
+        model_id: d.model_id.to_string(),
+        sample_rate_hz: d.rate_hz(),
+        block_len: groups.first().map_or(0, |g| g.block_len),
+        groups,
+        channels: d
+            .channels
+            .iter()
+            .map(|c| ChannelInfo {
+                name: c.name.to_string(),
+                part: c.part.to_string(),
+                kind: format!("{:?}", c.kind),
+                axis: format!("{:?}", c.axis),
+                location: c.location,
+                range: c.range,
+                scale: c.scale,
+                offset: c.offset,
+                saturation: c.saturation,
+                group: c.group,
             })
+            .collect(),
+    }
+}
+
+fn owned_v1(d: &v1::Description<'_>) -> DescriptionInfo {
+    // the key of a version-1 Description: the CRC of its bytes, as version 2 names its own
+    let mut raw = vec![0u8; wire::MAX_BODY];
+    let id = postcard::to_slice(d, &mut raw)
+        .map(|b| wire::CRC.checksum(b))
+        .unwrap_or(0);
+    DescriptionInfo {
+        id: DescriptionId(id),
+        version: v1::VERSION,
+        firmware: firmware(&d.firmware),
+        model_id: d.model_id.to_string(),
+        sample_rate_hz: d.sample_rate_hz,
+        block_len: d.block_len,
+        groups: vec![GroupInfo {
+            rate_hz: d.sample_rate_hz,
+            block_len: d.block_len,
+        }],
+        channels: d
+            .channels
+            .iter()
+            .map(|c| ChannelInfo {
+                name: c.name.to_string(),
+                part: c.part.to_string(),
+                kind: format!("{:?}", c.kind),
+                axis: format!("{:?}", c.axis),
+                location: c.location,
+                range: c.range,
+                scale: c.scale,
+                offset: c.offset,
+                saturation: c.saturation,
+                group: 0,
+            })
+            .collect(),
+    }
+}
+
+/// Counts of a block decoded, or the skip of an unknown encoding.
+fn block_counts(
+    data: &[u8],
+    sets: u16,
+    channels: u8,
+    encoding: wire::Encoding,
+) -> Result<Result<Vec<i16>, u32>, WireError> {
+    if let wire::Encoding::Other(code) = encoding {
+        return Ok(Err(code));
+    }
+    let n = usize::from(sets) * usize::from(channels);
+    let mut counts = vec![0i16; n];
+    wire::samples::decode(
+        data,
+        usize::from(sets),
+        usize::from(channels),
+        encoding,
+        &mut counts,
+    )?;
+    Ok(Ok(counts))
+}
+
+/// A valid frame, owned: its version, seq, time, content and trailing extra bytes.
+struct Parsed {
+    version: u8,
+    seq: u32,
+    time_us: u64,
+    content: Content,
+    extra: usize,
+}
+
+fn owned(d: Decoded<'_>) -> Result<Parsed, WireError> {
+    Ok(match d {
+        Decoded::Frame {
+            frame,
+            extra,
+            description_id,
+        } => {
+            let content = match frame.body {
+                Body::Description(d) => {
+                    let id = match description_id {
+                        Some(id) => id,
+                        None => d.id()?,
+                    };
+                    Content::Description(owned_v2(&d, id))
+                }
+                Body::Samples(b) => match block_counts(b.data, b.sets, b.channels, b.encoding)? {
+                    Ok(counts) => Content::Samples(Samples {
+                        description: Some(b.description),
+                        group: b.group,
+                        first_sample: b.first_sample,
+                        channels: usize::from(b.channels),
+                        counts,
+                        saturated: b.saturated,
+                        unsent: b.unsent,
+                        replay: b.replay,
+                    }),
+                    Err(code) => Content::Skipped(Skip::Encoding {
+                        code,
+                        description: Some(b.description),
+                        group: b.group,
+                        first_sample: b.first_sample,
+                        sets: b.sets,
+                    }),
+                },
+                Body::Event(e) => Content::Event {
+                    sample: e.sample,
+                    kind: e.kind,
+                    replay: e.replay,
+                },
+                Body::Command(c) => Content::Command(c),
+            };
+            Parsed {
+                version: frame.version,
+                seq: frame.seq,
+                time_us: frame.time_us,
+                content,
+                extra,
+            }
         }
-        Body::Event(e) => Content::Event {
-            sample: e.sample,
-            kind: e.kind,
+        Decoded::Unknown { seq, time_us, what } => Parsed {
+            version: wire::VERSION,
+            seq,
+            time_us,
+            content: Content::Skipped(match what {
+                Unknown::FrameType(t) => Skip::FrameType(t),
+                Unknown::EventKind { kind, sample } => Skip::EventKind { kind, sample },
+                Unknown::Command(c) => Skip::Command(c),
+            }),
+            extra: 0,
         },
-        Body::Command(c) => Content::Command(*c),
+        Decoded::V1(f) => {
+            let content = match f.body {
+                v1::Body::Description(d) => Content::Description(owned_v1(&d)),
+                v1::Body::Samples(b) => match block_counts(b.data, b.sets, b.channels, b.encoding)?
+                {
+                    Ok(counts) => Content::Samples(Samples {
+                        description: None,
+                        group: 0,
+                        first_sample: b.first_sample,
+                        channels: usize::from(b.channels),
+                        counts,
+                        saturated: b.saturated,
+                        unsent: b.unsent,
+                        replay: b.replay,
+                    }),
+                    Err(code) => Content::Skipped(Skip::Encoding {
+                        code,
+                        description: None,
+                        group: 0,
+                        first_sample: b.first_sample,
+                        sets: b.sets,
+                    }),
+                },
+                v1::Body::Event(e) => Content::Event {
+                    sample: e.sample,
+                    kind: e.kind.into(),
+                    replay: false,
+                },
+                v1::Body::Command(c) => Content::Command(match c {
+                    v1::Command::Arm => Command::Arm,
+                    v1::Command::Disarm => Command::Disarm,
+                    v1::Command::SetRate { hz } => Command::SetRate { hz },
+                    v1::Command::Replay { from, count } => Command::Replay {
+                        group: 0,
+                        from,
+                        count,
+                        max_sets: 0,
+                    },
+                    v1::Command::Ping { token } => Command::Ping { token },
+                }),
+            };
+            Parsed {
+                version: f.version,
+                seq: f.seq,
+                time_us: f.time_us,
+                content,
+                extra: 0,
+            }
+        }
     })
 }
 
 /// Decode one piece (COBS bytes, no delimiter); the error is the reject reason.
-fn decode_piece(piece: &[u8]) -> Result<(u32, u64, Content), &'static str> {
+fn decode_piece(piece: &[u8]) -> Result<Parsed, &'static str> {
+    if piece.len() >= MAX_FRAME {
+        return Err("too_long");
+    }
     let mut buf = piece.to_vec();
     let f = wire::decode_frame(&mut buf).map_err(wire_reason)?;
-    let c = owned(&f).map_err(wire_reason)?;
-    if let Content::Description(d) = &c
+    let p = owned(f).map_err(wire_reason)?;
+    if let Content::Description(d) = &p.content
         && d.fault().is_some()
     {
         return Err(BAD_DESCRIPTION);
     }
-    Ok((f.seq, f.time_us, c))
+    Ok(p)
 }
 
-/// Start positions in `piece` from which the COBS code chain lands exactly on its end.
-fn cobs_starts(piece: &[u8]) -> impl Iterator<Item = usize> + '_ {
-    (1..piece.len()).filter(move |&i| {
-        let mut j = i;
-        while let Some(&b) = piece.get(j) {
-            let code = usize::from(b);
-            if code == 0 {
-                return false;
-            }
-            j += code;
+/// Whether a piece fails only because its Description was refused (it is a whole frame).
+fn refused(reason: &str) -> bool {
+    reason == BAD_DESCRIPTION
+}
+
+/// For every start i of `piece`, whether the COBS code chain from i lands exactly on its end
+/// (computed from the end, in one pass).
+fn lands_on_end(piece: &[u8]) -> Vec<bool> {
+    let n = piece.len();
+    let mut lands = vec![false; n + 1];
+    if let Some(l) = lands.get_mut(n) {
+        *l = true;
+    }
+    for i in (0..n).rev() {
+        let code = piece.get(i).map_or(0, |&b| usize::from(b));
+        let next = i + code;
+        let v = code != 0 && next <= n && lands.get(next).copied().unwrap_or(false);
+        if let Some(l) = lands.get_mut(i) {
+            *l = v;
         }
-        j == piece.len()
-    })
+    }
+    lands
+}
+
+/// Good frames heard and pieces rejected, by length (bytes on the wire, in buckets of powers
+/// of two: bucket b holds lengths in [2^b, 2^(b+1))), for the link-quality estimate.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct LengthHistogram {
+    /// Good frames per bucket.
+    pub good: [u64; 16],
+    /// Rejected pieces (link errors, not partial frames at the ends) per bucket.
+    pub bad: [u64; 16],
+}
+
+fn bucket(len: usize) -> usize {
+    (usize::BITS - len.max(1).leading_zeros())
+        .saturating_sub(1)
+        .min(15) as usize
+}
+
+/// Frames of things this decoder does not know, by code.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct UnknownCounts {
+    /// Frame types.
+    pub frame_type: BTreeMap<String, u64>,
+    /// Event kinds.
+    pub event_kind: BTreeMap<String, u64>,
+    /// Uplink commands.
+    pub command: BTreeMap<String, u64>,
+    /// Sample encodings (blocks not decoded: their sets are missing).
+    pub encoding: BTreeMap<String, u64>,
+}
+
+/// Most distinct codes counted apart in each map of [`UnknownCounts`]; more are counted
+/// under "other".
+pub const MAX_UNKNOWN_CODES: usize = 64;
+
+fn count_code(map: &mut BTreeMap<String, u64>, code: u32) {
+    let key = code.to_string();
+    let key = if map.len() >= MAX_UNKNOWN_CODES && !map.contains_key(&key) {
+        "other".to_string()
+    } else {
+        key
+    };
+    *map.entry(key).or_default() += 1;
+}
+
+impl UnknownCounts {
+    /// Frames counted.
+    pub fn total(&self) -> u64 {
+        [
+            &self.frame_type,
+            &self.event_kind,
+            &self.command,
+            &self.encoding,
+        ]
+        .iter()
+        .flat_map(|m| m.values())
+        .sum()
+    }
 }
 
 /// Statistics of the stream so far.
@@ -259,7 +635,17 @@ pub struct DeframeStats {
     /// Empty pieces (idle 0x00 fill).
     pub idle_bytes: u64,
     /// Rejections by reason.
-    pub rejected: std::collections::BTreeMap<String, u64>,
+    pub rejected: BTreeMap<String, u64>,
+    /// Good frames by wire-format version.
+    pub versions: BTreeMap<u8, u64>,
+    /// Frames with bytes after the fields this version knows (a later version's additions).
+    pub extended_frames: u64,
+    /// Frames of things this version does not know, by code.
+    pub unknown: UnknownCounts,
+    /// Good and rejected pieces by length.
+    pub lengths: LengthHistogram,
+    /// Byte offset of the first rejected piece that is not a partial frame at an end.
+    pub first_bad_offset: Option<u64>,
 }
 
 /// The incremental deframer.
@@ -279,15 +665,22 @@ impl Deframer {
     }
 
     fn reject(&mut self, out: &mut Vec<Item>, offset: u64, len: usize, reason: Reject) {
+        if len == 0 {
+            return;
+        }
         self.stats.frames_bad += 1;
         self.stats.bytes_skipped += len as u64;
-        let key = match reason {
-            Reject::LeadingPartial => "leading_partial",
-            Reject::TrailingPartial => "trailing_partial",
-            Reject::TooLong => "too_long",
-            Reject::Wire(w) => w,
-        };
-        *self.stats.rejected.entry(key.to_string()).or_default() += 1;
+        if let Reject::Wire(_) | Reject::TooLong = reason {
+            if let Some(b) = self.stats.lengths.bad.get_mut(bucket(len)) {
+                *b += 1;
+            }
+            self.stats.first_bad_offset.get_or_insert(offset);
+        }
+        *self
+            .stats
+            .rejected
+            .entry(reason.key().to_string())
+            .or_default() += 1;
         out.push(Item::Bad(Bad {
             offset,
             len,
@@ -295,69 +688,89 @@ impl Deframer {
         }));
     }
 
-    fn piece(&mut self, piece: &[u8], offset: u64, first: bool, out: &mut Vec<Item>) {
-        let len = piece.len() + 1;
-        if piece.is_empty() {
-            self.stats.idle_bytes += 1;
-            return;
+    fn good(&mut self, out: &mut Vec<Item>, offset: u64, len: usize, p: Parsed) {
+        self.stats.frames_good += 1;
+        *self.stats.versions.entry(p.version).or_default() += 1;
+        if p.extra > 0 {
+            self.stats.extended_frames += 1;
         }
-        if piece.len() > MAX_FRAME {
-            // a run of garbage or frames run together: still try to recover the last frame
-            if let Some(head) = self.recover(piece, offset, out) {
-                self.reject(out, offset, head, Reject::TooLong);
-            } else {
-                self.reject(out, offset, len, Reject::TooLong);
-            }
-            return;
+        if let Some(b) = self.stats.lengths.good.get_mut(bucket(len)) {
+            *b += 1;
         }
-        match decode_piece(piece) {
-            Ok((seq, time_us, content)) => {
-                self.stats.frames_good += 1;
-                out.push(Item::Good(Good {
-                    offset,
-                    len,
-                    seq,
-                    time_us,
-                    content,
-                }));
-            }
-            Err(e) => {
-                // (a refused Description passed its CRC: it is whole, not a partial frame)
-                let reason = if first && e != BAD_DESCRIPTION {
-                    Reject::LeadingPartial
-                } else {
-                    Reject::Wire(e)
-                };
-                match self.recover(piece, offset, out) {
-                    Some(head) => self.reject(out, offset, head, reason),
-                    None => self.reject(out, offset, len, reason),
-                }
+        if let Content::Skipped(s) = &p.content {
+            let u = &mut self.stats.unknown;
+            match *s {
+                Skip::FrameType(t) => count_code(&mut u.frame_type, t),
+                Skip::EventKind { kind, .. } => count_code(&mut u.event_kind, kind),
+                Skip::Command(c) => count_code(&mut u.command, c),
+                Skip::Encoding { code, .. } => count_code(&mut u.encoding, code),
             }
         }
+        out.push(Item::Good(Good {
+            offset,
+            len,
+            version: p.version,
+            seq: p.seq,
+            time_us: p.time_us,
+            content: p.content,
+        }));
     }
 
-    /// Look for a valid frame at the end of a failed piece; push it and return the length of
-    /// the bytes before it.
-    fn recover(&mut self, piece: &[u8], offset: u64, out: &mut Vec<Item>) -> Option<usize> {
-        let lo = piece.len().saturating_sub(MAX_FRAME);
-        for i in cobs_starts(piece).filter(|&i| i >= lo) {
-            if let Some(tail) = piece.get(i..)
-                && let Ok((seq, time_us, content)) = decode_piece(tail)
-            {
-                self.stats.frames_good += 1;
-                self.stats.frames_recovered += 1;
-                out.push(Item::Good(Good {
-                    offset: offset + i as u64,
-                    len: piece.len() - i + 1,
-                    seq,
-                    time_us,
-                    content,
-                }));
-                // the caller rejects the `i` bytes before it (and puts them first)
-                return Some(i);
+    /// One piece (without its delimiter; `delimited`: whether one followed it), at `offset`.
+    /// `first`: the stream's first piece (S1); `end`: the bytes after the last delimiter (S3).
+    fn piece(&mut self, piece: &[u8], offset: u64, first: bool, end: bool, out: &mut Vec<Item>) {
+        let delim = usize::from(!end);
+        if piece.is_empty() {
+            if !end {
+                self.stats.idle_bytes += 1;
             }
+            return;
         }
-        None
+        let whole = match decode_piece(piece) {
+            Ok(p) => {
+                self.good(out, offset, piece.len() + delim, p);
+                return;
+            }
+            Err(e) => e,
+        };
+        // the reason the piece's unusable bytes are rejected with
+        let reason = if end {
+            Reject::TrailingPartial
+        } else if piece.len() >= MAX_FRAME {
+            Reject::TooLong
+        } else if first && !refused(whole) {
+            Reject::LeadingPartial
+        } else {
+            Reject::Wire(whole)
+        };
+        if refused(whole) {
+            // a whole frame that passed its CRC: nothing to recover in it
+            self.reject(out, offset, piece.len() + delim, reason);
+            return;
+        }
+        // HEAD: a valid frame at the start, its delimiter corrupted
+        if let Some((p, parsed)) = head_frame(piece) {
+            self.stats.frames_recovered += 1;
+            self.good(out, offset, p, parsed);
+            // byte p was the delimiter: skipped
+            self.stats.bytes_skipped += 1;
+            let rest = piece.get(p + 1..).unwrap_or(&[]);
+            if rest.is_empty() && !end {
+                // the corrupted delimiter and the real one: the real one ends nothing
+                self.stats.idle_bytes += 1;
+                return;
+            }
+            self.piece(rest, offset + p as u64 + 1, false, end, out);
+            return;
+        }
+        // TAIL: a valid frame at the end, what came before it lost
+        if !end && let Some((i, parsed)) = tail_frame(piece) {
+            self.reject(out, offset, i, reason);
+            self.stats.frames_recovered += 1;
+            self.good(out, offset + i as u64, piece.len() - i + delim, parsed);
+            return;
+        }
+        self.reject(out, offset, piece.len() + delim, reason);
     }
 
     /// Feed bytes; returns the items completed by them, in stream order.
@@ -372,54 +785,228 @@ impl Deframer {
             let first = !self.seen_delimiter;
             self.seen_delimiter = true;
             let offset = self.pending_offset;
-            let mut piece = std::mem::take(&mut self.pending);
             // start ≤ i: `start` is one past an earlier delimiter
-            piece.extend_from_slice(bytes.get(start..i).unwrap_or(&[]));
-            let mut items = vec![];
-            self.piece(&piece, offset, first, &mut items);
-            // a recovered frame follows the rejected head in the stream
-            items.sort_by_key(|it| match it {
-                Item::Good(g) => g.offset,
-                Item::Bad(b) => b.offset,
-            });
-            out.extend(items);
-            self.pending_offset = offset + piece.len() as u64 + 1;
+            let here = bytes.get(start..i).unwrap_or(&[]);
+            let n = if self.pending.is_empty() {
+                self.piece(here, offset, first, false, &mut out);
+                here.len()
+            } else {
+                let mut piece = std::mem::take(&mut self.pending);
+                piece.extend_from_slice(here);
+                self.piece(&piece, offset, first, false, &mut out);
+                let n = piece.len();
+                // keep the allocation for the next pending bytes
+                piece.clear();
+                self.pending = piece;
+                n
+            };
+            self.pending_offset = offset + n as u64 + 1;
             start = i + 1;
         }
         self.pending
             .extend_from_slice(bytes.get(start..).unwrap_or(&[]));
         if self.pending.len() > 2 * MAX_FRAME {
-            // no delimiter for far too long: give up the oldest bytes
+            // no delimiter for far too long: give up the oldest bytes (S5)
             let drop = self.pending.len() - MAX_FRAME;
             let offset = self.pending_offset;
             self.pending.drain(..drop);
             self.pending_offset += drop as u64;
             self.reject(&mut out, offset, drop, Reject::TooLong);
         }
+        if self.pending.capacity() > 4 * MAX_FRAME {
+            self.pending.shrink_to(2 * MAX_FRAME);
+        }
         out
     }
 
-    /// The stream ended: whatever is pending is a partial frame.
+    /// The stream ended: whatever is pending is decoded as a piece (S3) — a frame whose
+    /// delimiter was cut is used; else it is a partial frame (`trailing_partial`).
     pub fn finish(&mut self) -> Vec<Item> {
         let mut out = vec![];
         if !self.pending.is_empty() {
-            let len = self.pending.len();
+            let piece = std::mem::take(&mut self.pending);
             let offset = self.pending_offset;
-            self.pending.clear();
-            self.stats.frames_bad += 1;
-            self.stats.bytes_skipped += len as u64;
-            *self
-                .stats
-                .rejected
-                .entry("trailing_partial".into())
-                .or_default() += 1;
-            out.push(Item::Bad(Bad {
-                offset,
-                len,
-                reason: Reject::TrailingPartial,
-            }));
-            self.pending_offset += len as u64;
+            let first = !self.seen_delimiter;
+            self.piece(&piece, offset, first, true, &mut out);
+            self.pending_offset += piece.len() as u64;
         }
         out
+    }
+
+    /// Whether the stream so far ended inside a frame (a trailing partial was rejected).
+    pub fn truncated(&self) -> bool {
+        self.stats.rejected.contains_key("trailing_partial")
+    }
+}
+
+/// S4 HEAD: along the COBS code chain from byte 0, the first position p (1 ≤ p < len) at which
+/// bytes `[0, p)` are a valid frame.
+fn head_frame(piece: &[u8]) -> Option<(usize, Parsed)> {
+    // The decoded frame's first byte is its version, the same for every p: byte 1 if the first
+    // code is above 1 (a code of 1 decodes to a 0x00 first).
+    let code0 = usize::from(*piece.first()?);
+    let version = if code0 > 1 { *piece.get(1)? } else { 0 };
+    if version != wire::VERSION && version != v1::VERSION {
+        return None;
+    }
+    let mut p = 0usize;
+    loop {
+        let code = usize::from(*piece.get(p)?);
+        if code == 0 {
+            return None;
+        }
+        p += code;
+        if p >= piece.len() || p >= MAX_FRAME {
+            return None;
+        }
+        if let Some(head) = piece.get(..p)
+            && let Ok(parsed) = decode_piece(head)
+        {
+            return Some((p, parsed));
+        }
+    }
+}
+
+/// S4 TAIL: the smallest start i ≥ 1 (and ≥ len − MAX_FRAME) whose code chain lands exactly on
+/// the end and whose bytes to the end are a valid frame.
+fn tail_frame(piece: &[u8]) -> Option<(usize, Parsed)> {
+    let lands = lands_on_end(piece);
+    let lo = piece.len().saturating_sub(MAX_FRAME - 1).max(1);
+    (lo..piece.len())
+        .filter(|&i| lands.get(i).copied().unwrap_or(false))
+        .find_map(|i| Some((i, decode_piece(piece.get(i..)?).ok()?)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use freedrop_shared::wire::{Event, Frame, encode_frame};
+
+    fn wire_of(seq: u32, kind: EventKind) -> Vec<u8> {
+        let mut buf = vec![0u8; 64];
+        let n = encode_frame(
+            &Frame {
+                version: wire::VERSION,
+                seq,
+                time_us: 0,
+                body: Body::Event(Event {
+                    sample: seq,
+                    replay: false,
+                    kind,
+                }),
+            },
+            &mut buf,
+        )
+        .unwrap();
+        buf.truncate(n);
+        buf
+    }
+
+    fn goods(items: &[Item]) -> Vec<(u64, u32)> {
+        items
+            .iter()
+            .filter_map(|i| match i {
+                Item::Good(g) => Some((g.offset, g.seq)),
+                Item::Bad(_) => None,
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_first_piece_is_decoded() {
+        let mut d = Deframer::new();
+        let a = wire_of(1, EventKind::Release);
+        let items = d.push(&a);
+        assert_eq!(goods(&items), vec![(0, 1)]);
+        assert!(d.stats.rejected.is_empty());
+    }
+
+    #[test]
+    fn a_lost_delimiter_between_two_frames_recovers_both() {
+        let a = wire_of(1, EventKind::Release);
+        let b = wire_of(2, EventKind::Overrun { missed: 300 });
+        let mut s = wire_of(0, EventKind::Armed);
+        let n0 = s.len() as u64;
+        let at = s.len() + a.len() - 1;
+        s.extend_from_slice(&a);
+        s.extend_from_slice(&b);
+        s[at] = 0x55; // the delimiter after `a`, corrupted
+        let mut d = Deframer::new();
+        let items = d.push(&s);
+        assert_eq!(
+            goods(&items),
+            vec![(0, 0), (n0, 1), (n0 + a.len() as u64, 2)]
+        );
+        assert_eq!(d.stats.frames_recovered, 1);
+        assert_eq!(d.stats.frames_bad, 0);
+        assert_eq!(d.stats.bytes_skipped, 1);
+    }
+
+    #[test]
+    fn a_tail_is_recovered_after_garbage() {
+        let b = wire_of(2, EventKind::Release);
+        let mut s = vec![0x00, 0x07, 0x33, 0x44];
+        s.extend_from_slice(&b);
+        let mut d = Deframer::new();
+        let items = d.push(&s);
+        assert_eq!(goods(&items), vec![(4, 2)]);
+        assert_eq!(
+            d.stats.rejected.get("cobs").or(d.stats.rejected.get("crc")),
+            Some(&1)
+        );
+    }
+
+    #[test]
+    fn a_cut_last_frame_without_delimiter_is_used() {
+        let mut s = wire_of(0, EventKind::Armed);
+        let n0 = s.len() as u64;
+        let b = wire_of(1, EventKind::Disarmed);
+        s.extend_from_slice(&b[..b.len() - 1]);
+        let mut d = Deframer::new();
+        let mut items = d.push(&s);
+        items.extend(d.finish());
+        assert_eq!(goods(&items), vec![(0, 0), (n0, 1)]);
+        assert!(!d.truncated());
+        // one byte less: truncated
+        let mut d = Deframer::new();
+        d.push(&s[..s.len() - 1]);
+        d.finish();
+        assert!(d.truncated());
+    }
+
+    #[test]
+    fn unknown_frame_types_are_good_and_counted() {
+        // version 2, seq 5, time 300, frame type 9
+        let body = [0x02, 0x05, 0xAC, 0x02, 0x09, 0x01];
+        let mut with_crc = body.to_vec();
+        with_crc.extend_from_slice(&wire::CRC.checksum(&body).to_le_bytes());
+        let mut enc = vec![0u8; 32];
+        let n = cobs::encode(&with_crc, &mut enc);
+        enc.truncate(n);
+        enc.push(0);
+        let mut d = Deframer::new();
+        let items = d.push(&enc);
+        assert!(matches!(
+            &items[..],
+            [Item::Good(Good {
+                content: Content::Skipped(Skip::FrameType(9)),
+                ..
+            })]
+        ));
+        assert_eq!(d.stats.unknown.frame_type.get("9"), Some(&1));
+    }
+
+    #[test]
+    fn lands_on_end_follows_the_chain() {
+        assert_eq!(lands_on_end(&[2, 9, 1]), vec![true, false, true, true]);
+        assert_eq!(lands_on_end(&[3, 9]), vec![false, false, true]);
+    }
+
+    #[test]
+    fn length_buckets() {
+        assert_eq!(bucket(1), 0);
+        assert_eq!(bucket(14), 3);
+        assert_eq!(bucket(16), 4);
+        assert_eq!(bucket(1 << 30), 15);
     }
 }

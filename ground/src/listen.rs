@@ -141,7 +141,12 @@ pub fn listen(
         pending_cmds.push(Command::SetRate { hz });
     }
     for &(from, count) in &cfg.replay {
-        pending_cmds.push(Command::Replay { from, count });
+        pending_cmds.push(Command::Replay {
+            group: 0,
+            from,
+            count,
+            max_sets: 0,
+        });
     }
     let mut replays_requested = cfg.replay.len() as u32;
     let mut last_flush = Instant::now();
@@ -271,6 +276,8 @@ pub fn listen(
             if !gaps.is_empty() {
                 for (from, count) in gaps {
                     pending_cmds.push(Command::Replay {
+                        group: 0,
+                        max_sets: 0,
                         from: from as u32,
                         count: count as u32,
                     });
