@@ -1,24 +1,89 @@
 //! The core's settings: the run's [`Config`] (rate, block length, encoding, what is sent how
-//! often) and the build's sizes ([`MAX_BLOCK`], [`TX_BYTES`]) both halves are built with.
-use freedrop_shared::wire::Encoding;
+//! often), the self-description's period while armed ([`DESCRIPTION_ARMED_EVERY_US`]) and the
+//! build's sizes ([`MAX_BLOCK`], [`TX_BYTES`], and the packer's buffers [`MAX_BLOCK_PAYLOAD`],
+//! [`FRAME_BYTES`], sized for this build's blocks, not for the wire format's maxima).
+use freedrop_shared::wire::{self, Encoding, MAX_CHANNELS};
 
-/// Most sample sets in one block.
+/// Most sample sets in one block (of any group).
 pub const MAX_BLOCK: usize = 128;
 /// Bytes of the transmit queue.
 pub const TX_BYTES: usize = 8192;
+
+/// The self-description's period while armed, µs (at most; `Config::description_every_us`
+/// when that is shorter). A Description is about 430 bytes (nine channels), which survives a
+/// BER of 1e-4 about 70 % of the time: a drop of 0.26 s needs some six copies for one to get
+/// through all but 0.1 % of the time (arming, this period, the repeat after release, the one
+/// after disarming). Each copy costs 0.15 bit per nominal channel-sample of a 0.26 s,
+/// nine-channel, 10,000 sets/s drop.
+pub const DESCRIPTION_ARMED_EVERY_US: u64 = 60_000;
+
+/// Bytes of the largest sample payload this build makes: [`MAX_BLOCK`] samples of
+/// [`MAX_CHANNELS`] channels, each channel verbatim with its header byte (the Rice worst
+/// case; raw is less).
+pub const MAX_BLOCK_PAYLOAD: usize = MAX_CHANNELS * (1 + 2 * MAX_BLOCK);
+
+/// Bytes of a sample frame's body besides the payload, at their longest: version 1, seq 5,
+/// time 10, frame type 1, description 4, group 1, first sample 5, sets 3, channels 1,
+/// encoding 5, saturated 5, unsent 5, replay 1, payload length 3.
+const SAMPLE_HEAD_MAX: usize = 1 + 5 + 10 + 1 + 4 + 1 + 5 + 3 + 1 + 5 + 5 + 5 + 1 + 3;
+
+/// Bytes of a self-description's body at its longest for channel and part names and model id
+/// of at most [`MAX_NAME`] bytes: header 1 + 5 + 10 + 1, firmware 3, model id 1 + 32,
+/// encoding 5, groups 1 + 4 × 8, channels 1 + 16 × (names 2 × (1 + 32), kind 5, axis 5,
+/// group 1, location 12, range, scale, offset 12, saturation 3).
+pub const DESCRIPTION_BODY_MAX: usize = 1
+    + 5
+    + 10
+    + 1
+    + 3
+    + (1 + MAX_NAME)
+    + 5
+    + (1 + 4 * 8)
+    + 1
+    + MAX_CHANNELS * (2 * (1 + MAX_NAME) + 5 + 5 + 1 + 12 + 12 + 3);
+
+/// Longest channel name, part name and model id the buffers are sized for, bytes (a longer
+/// one makes the self-description fail to encode: it is then not sent, never half-sent).
+pub const MAX_NAME: usize = 32;
+
+/// Bytes of the largest frame body this build makes.
+const BODY_MAX: usize = if MAX_BLOCK_PAYLOAD + SAMPLE_HEAD_MAX > DESCRIPTION_BODY_MAX {
+    MAX_BLOCK_PAYLOAD + SAMPLE_HEAD_MAX
+} else {
+    DESCRIPTION_BODY_MAX
+};
+
+/// Bytes of the frame buffer: the largest body, its CRC, COBS's overhead (a byte in 254, and
+/// one) and the delimiter.
+pub const FRAME_BYTES: usize = (BODY_MAX + 4) + (BODY_MAX + 4).div_ceil(254) + 1;
+
+const _: () = assert!(
+    MAX_BLOCK <= wire::MAX_SETS,
+    "a block is at most the wire format's 256 sets"
+);
+const _: () = assert!(
+    MAX_BLOCK_PAYLOAD <= wire::MAX_PAYLOAD && BODY_MAX <= wire::MAX_BODY,
+    "the firmware's largest frame is one every decoder takes"
+);
+const _: () = assert!(
+    FRAME_BYTES <= wire::MAX_FRAME && FRAME_BYTES < TX_BYTES,
+    "the largest frame fits the transmit queue"
+);
 
 /// Settings.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Config {
     /// Model identifier sent in the self-description.
     pub model_id: &'static str,
-    /// Sample sets per second.
+    /// Base sample sets per second.
     pub sample_rate_hz: u32,
-    /// Sample sets per block (1..=MAX_BLOCK).
+    /// Base sample sets per block (1..=MAX_BLOCK); other groups' blocks are at most 12.8 ms
+    /// and at most this many samples.
     pub block_len: u16,
     /// Block encoding.
     pub encoding: Encoding,
-    /// Self-description interval, µs (about 1 s).
+    /// Self-description interval, µs (about 1 s); while armed at most
+    /// [`DESCRIPTION_ARMED_EVERY_US`].
     pub description_every_us: u64,
     /// Housekeeping interval, µs.
     pub housekeeping_every_us: u64,

@@ -8,12 +8,30 @@
 //!   acceleration follows without gyros (a pair on the X_B axis gives DQBBI and DRBBI; a pair
 //!   across the body gives DPBBI);
 //! - [`saturation_mask`]: which channels of a sample set are at the saturation count their
-//!   table gives.
+//!   table gives;
+//! - [`table_group_rate`]: the table groups' rates — each channel's `group` in a table names
+//!   the sensor group its part belongs to: 0 the analog channels converted every base tick,
+//!   [`ADXL375_GROUP`] the ADXL375 triad at its output data rate (`groups` makes the stream's
+//!   groups of them at a base rate).
 use crate::drivers::{ad7689, adxl375};
 use freedrop_shared::wire::{Axis, Channel, MAX_CHANNELS, SensorKind};
 
 /// A channel table.
 pub type Layout = heapless::Vec<Channel<'static>, MAX_CHANNELS>;
+
+/// The table group of the ADXL375 triad.
+pub const ADXL375_GROUP: u8 = 1;
+
+/// The rate of a table group, samples per second: `u32::MAX` for group 0 (the base rate,
+/// whatever it is), the ADXL375's output data rate ([`adxl375::OUTPUT_RATE_HZ`]) for
+/// [`ADXL375_GROUP`]; `None` for a group no table uses (its channels go in group 0).
+pub fn table_group_rate(group: u8) -> Option<u32> {
+    match group {
+        0 => Some(u32::MAX),
+        ADXL375_GROUP => Some(adxl375::OUTPUT_RATE_HZ),
+        _ => None,
+    }
+}
 
 /// Bit c set when channel c of `set` is at or beyond its saturation count (|count|, as the
 /// layout gives them).
@@ -50,9 +68,11 @@ fn saturation(range: f32, scale: f32) -> i16 {
     }
 }
 
+#[allow(clippy::too_many_arguments)]
 fn accel(
     name: &'static str,
     part: &'static str,
+    group: u8,
     axis: Axis,
     at: [f32; 3],
     range: f32,
@@ -64,6 +84,7 @@ fn accel(
         part,
         kind: SensorKind::Accelerometer,
         axis,
+        group,
         location: at,
         range,
         scale,
@@ -80,6 +101,7 @@ pub fn standard_9(nose: [f32; 3]) -> Layout {
         accel(
             n,
             "ADXL375",
+            ADXL375_GROUP,
             ax,
             cg,
             200.0,
@@ -92,6 +114,7 @@ pub fn standard_9(nose: [f32; 3]) -> Layout {
         part: "ADXRS649",
         kind: SensorKind::RateGyro,
         axis: ax,
+        group: 0,
         location: cg,
         range: GYRO_RANGE_RAD_S,
         scale: GYRO_RAD_S_PER_COUNT,
@@ -102,6 +125,7 @@ pub fn standard_9(nose: [f32; 3]) -> Layout {
         accel(
             n,
             "ADXL001-500",
+            0,
             ax,
             nose,
             HIGH_G_RANGE,
@@ -159,6 +183,7 @@ pub fn gyro_free_6(nose_x: f32, tail_x: f32, half_width: f32) -> Layout {
         accel(
             n,
             "ADXL001-500",
+            0,
             ax,
             at,
             HIGH_G_RANGE,

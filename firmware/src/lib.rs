@@ -8,13 +8,15 @@
 //! host tests.
 //!
 //! - the sampling core in two halves: [`sampler`] (timer interrupt: fixed-rate sampler,
-//!   overrun detection) and [`packer`] (main loop: block packer, frame scheduler, replay,
-//!   uplink commands); [`onboard`]: both in one value, for hosts;
+//!   overrun detection, the record) and [`packer`] (main loop: a frame per group's block,
+//!   self-descriptions, replay, uplink commands); [`onboard`]: both in one value, for hosts;
 //! - what both halves are built on: [`config`] (settings and sizes), [`source`] (where sample
 //!   sets come from, and the tank's source built from the drivers), [`version`] (the
 //!   firmware's version, from Cargo); the counters are `freedrop_shared::counters`, which the
 //!   HIL report shares;
 //! - [`record`]: the RAM record of the drop;
+//! - [`groups`]: the sensor groups the stream carries (the ADXL375 at its own rate) and the
+//!   group sampling rule;
 //! - [`link`]: whole-frame transmit queue and uplink receiver;
 //! - [`layout`]: channel tables (nine-channel tank, gyro-free six-accelerometer), saturation
 //!   masks;
@@ -44,6 +46,7 @@ extern crate std;
 
 pub mod config;
 pub mod drivers;
+pub mod groups;
 pub mod layout;
 pub mod link;
 pub mod onboard;

@@ -105,10 +105,15 @@ impl Uplink {
             None
         } else {
             match wire::decode_frame(&mut self.buf) {
-                Ok(wire::Frame {
-                    body: Body::Command(c),
+                Ok(wire::Decoded::Frame {
+                    frame:
+                        wire::Frame {
+                            body: Body::Command(c),
+                            ..
+                        },
                     ..
                 }) => Some(c),
+                // (a command of a later version is skipped, counted as rejected)
                 _ => None,
             }
         };

@@ -7,17 +7,20 @@
 //! [`Lock`], and only for short copies, so a board's sample timer is never held off for a
 //! block's encoding. When the link falls behind, whole sample frames are dropped and counted
 //! (`unsent`), never half-sent; they stay in the record for a replay.
-use crate::config::{Config, MAX_BLOCK, TX_BYTES};
+use crate::config::{
+    Config, DESCRIPTION_ARMED_EVERY_US, FRAME_BYTES, MAX_BLOCK, MAX_BLOCK_PAYLOAD, TX_BYTES,
+};
+use crate::groups::{Plan, Rate};
 use crate::layout::Layout;
 use crate::link::{TxQueue, Uplink};
-use crate::sampler::{Lock, RecordRun, Sampler, TimedEvent};
+use crate::sampler::{GroupRun, Lock, Sampler, TimedEvent};
 use crate::source::{Housekeeping, SampleSource};
 use crate::version::FIRMWARE;
 use embedded_hal_nb::serial::Write;
 use freedrop_shared::counters::Counters;
 use freedrop_shared::wire::{
-    self, Body, Command, Description, Event, EventKind, Frame, MAX_CHANNELS, MAX_FRAME,
-    MAX_PAYLOAD, SampleBlock, VERSION,
+    self, Body, Command, Description, DescriptionId, Event, EventKind, Frame, MAX_CHANNELS,
+    MAX_GROUPS, SampleBlock, VERSION,
 };
 use heapless::Deque;
 
@@ -32,27 +35,36 @@ struct PackerCounters {
     commands: u32,
 }
 
-/// A replay request from the uplink: `count` sets from index `from`.
+/// A replay request from the uplink: `count` samples of `group` from its index `from`, in
+/// blocks of at most `max_sets` (0: the group's block length).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 struct ReplayRequest {
+    group: u8,
     from: u32,
     count: u32,
+    max_sets: u16,
 }
 
-/// The replay under way: sets `from..end` asked for, `next` the next to send.
+/// The replay under way: the base ticks `next..end` still to go.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 struct Replay {
+    req: ReplayRequest,
+    /// the base tick of the first sample asked for
+    start: u32,
     next: u32,
     end: u32,
-    from: u32,
-    /// sets not in the record, skipped so far
-    missing: u32,
+    /// samples not in the record, skipped so far
+    missing: u64,
 }
 
 /// The main-loop half for `C` channels.
 pub struct Packer<const C: usize> {
     layout: Layout,
     cfg: Config,
+    /// the groups at the rate in force
+    plan: Plan,
+    /// the self-description's identifier at the rate in force (computed once a change)
+    description_id: DescriptionId,
     /// events to send, oldest first
     events: Deque<TimedEvent, 32>,
     /// the run's events, for replays
@@ -71,8 +83,12 @@ pub struct Packer<const C: usize> {
     now_us: u64,
     /// the sampler's unsent count at the last block taken
     sampler_unsent: u32,
-    scratch: [u8; MAX_PAYLOAD],
-    frame: [u8; MAX_FRAME],
+    /// base ticks of the blocks taken so far: `0..frontier`
+    frontier: u32,
+    /// per group (≥ 1): its live samples are sent up to this base tick
+    group_sent: [u32; MAX_GROUPS],
+    scratch: [u8; MAX_BLOCK_PAYLOAD],
+    frame: [u8; FRAME_BYTES],
     samples: [i16; MAX_BLOCK * MAX_CHANNELS],
     counters: PackerCounters,
 }
@@ -81,13 +97,17 @@ impl<const C: usize> Packer<C> {
     /// A packer describing the channels with `layout` (which must have `C` entries).
     pub fn new(layout: Layout, cfg: Config) -> Self {
         let block_len = cfg.block_len.clamp(1, MAX_BLOCK as u16);
-        Packer {
+        let cfg = Config {
+            block_len,
+            sample_rate_hz: cfg.sample_rate_hz.max(1),
+            ..cfg
+        };
+        let plan = Plan::new(&layout, cfg.sample_rate_hz, block_len);
+        let mut p = Packer {
             layout,
-            cfg: Config {
-                block_len,
-                sample_rate_hz: cfg.sample_rate_hz.max(1),
-                ..cfg
-            },
+            cfg,
+            plan,
+            description_id: DescriptionId::default(),
             events: Deque::new(),
             log: Deque::new(),
             tx: TxQueue::new(),
@@ -100,11 +120,15 @@ impl<const C: usize> Packer<C> {
             last_housekeeping_us: 0,
             now_us: 0,
             sampler_unsent: 0,
-            scratch: [0; MAX_PAYLOAD],
-            frame: [0; MAX_FRAME],
+            frontier: 0,
+            group_sent: [0; MAX_GROUPS],
+            scratch: [0; MAX_BLOCK_PAYLOAD],
+            frame: [0; FRAME_BYTES],
             samples: [0; MAX_BLOCK * MAX_CHANNELS],
             counters: PackerCounters::default(),
-        }
+        };
+        p.set_rate(p.cfg.sample_rate_hz);
+        p
     }
 
     /// The configuration in force (the rate as last seen from the sampler).
@@ -112,11 +136,44 @@ impl<const C: usize> Packer<C> {
         &self.cfg
     }
 
+    /// The sensor groups in force.
+    pub fn plan(&self) -> &Plan {
+        &self.plan
+    }
+
+    /// The identifier of the self-description in force, which every sample frame names.
+    pub fn description_id(&self) -> DescriptionId {
+        self.description_id
+    }
+
+    /// The self-description in force.
+    pub fn description(&self) -> Description<'static> {
+        let mut channels = self.layout.clone();
+        for (c, g) in channels.iter_mut().zip(self.plan.group_of.iter()) {
+            c.group = *g;
+        }
+        Description {
+            firmware: FIRMWARE,
+            model_id: self.cfg.model_id,
+            encoding: self.cfg.encoding,
+            groups: self.plan.wire_groups(),
+            channels,
+        }
+    }
+
+    /// A new base rate: the groups, the self-description and its identifier (computed here,
+    /// once), and the self-description goes out at the next poll.
+    fn set_rate(&mut self, hz: u32) {
+        self.cfg.sample_rate_hz = hz.max(1);
+        self.plan = Plan::new(&self.layout, self.cfg.sample_rate_hz, self.cfg.block_len);
+        self.description_id = self.description().id().unwrap_or_default();
+        self.next_description_us = 0;
+    }
+
     /// Bytes waiting for the link.
     pub fn tx_pending(&self) -> usize {
         self.tx.len()
     }
-
     /// Counters of the whole core: the packer's, with the sampler's `sampled`, `missed` and
     /// `unsent` from `sampler`.
     pub fn counters<S, const R: usize>(&self, sampler: &Sampler<'_, S, C, R>) -> Counters
@@ -167,18 +224,61 @@ impl<const C: usize> Packer<C> {
     {
         self.counters.commands = self.counters.commands.wrapping_add(1);
         match c {
-            Command::Arm => lock.lock(|s| s.arm(s.now_us())),
+            // Armed already: the arming ends (what it left is packed) and a new one starts.
+            Command::Arm => {
+                self.stop(lock);
+                lock.lock(|s| s.arm(s.now_us()));
+            }
             Command::Disarm => lock.lock(|s| s.disarm()),
-            Command::SetRate { hz } if hz > 0 => lock.lock(|s| s.set_rate(hz, s.now_us())),
+            // The rate is constant within an arming: armed, the firmware disarms (packing
+            // what the arming left), sets the rate and arms again.
+            Command::SetRate { hz } if hz > 0 => {
+                let was_armed = self.stop(lock);
+                lock.lock(|s| s.set_rate(hz, s.now_us()));
+                self.set_rate(hz);
+                if was_armed {
+                    lock.lock(|s| s.arm(s.now_us()));
+                }
+            }
             Command::SetRate { .. } => {}
             // Requests queue up (32 at most; more are dropped and the ground asks again).
-            Command::Replay { from, count } => {
-                let _ = self.replays.push_back(ReplayRequest { from, count });
+            Command::Replay {
+                group,
+                from,
+                count,
+                max_sets,
+            } => {
+                let _ = self.replays.push_back(ReplayRequest {
+                    group,
+                    from,
+                    count,
+                    max_sets,
+                });
             }
             Command::Ping { token } => {
                 lock.lock(|s| s.event(s.now_us(), EventKind::Pong { token }))
             }
+            Command::Describe => self.next_description_us = 0,
         }
+    }
+
+    /// Disarm if armed, and pack what the arming left (its events, its last blocks of every
+    /// group) before anything can start a new one. Whether it was armed.
+    fn stop<'r, S, L, const R: usize>(&mut self, lock: &mut L) -> bool
+    where
+        S: SampleSource<C>,
+        L: Lock<'r, S, C, R>,
+    {
+        let was_armed = lock.lock(|s| {
+            let a = s.is_armed();
+            s.disarm();
+            a
+        });
+        if was_armed {
+            self.take_events(lock);
+            self.pack_live(lock);
+        }
+        was_armed
     }
 
     /// The store released: the self-description goes again 20 ms later, as the burn-bolt arc
@@ -214,41 +314,27 @@ impl<const C: usize> Packer<C> {
         ok
     }
 
-    fn description(&self) -> Description<'static> {
-        Description {
-            firmware: FIRMWARE,
-            model_id: self.cfg.model_id,
-            sample_rate_hz: self.cfg.sample_rate_hz,
-            block_len: self.cfg.block_len,
-            encoding: self.cfg.encoding,
-            channels: self.layout.clone(),
-        }
-    }
-
-    /// Encode the first `sets` sets of the sample buffer as a sample frame and queue it.
-    fn queue_block(
-        &mut self,
-        time_us: u64,
-        first: u32,
-        sets: usize,
-        saturated: u32,
-        replay: bool,
-    ) -> bool {
+    /// Encode the run of `group`'s samples in the sample buffer as a sample frame and queue
+    /// it; false if it could not be queued.
+    fn queue_block(&mut self, time_us: u64, group: u8, run: &GroupRun, replay: bool) -> bool {
         let enc = self.cfg.encoding;
-        let n = sets.saturating_mul(C);
+        let width = self.plan.group(group).map_or(0, |g| g.channels.len());
+        let n = run.sets.saturating_mul(width);
         let Some(samples) = self.samples.get(..n) else {
             return false;
         };
-        let Ok(len) = wire::samples::encode(samples, C, enc, &mut self.scratch) else {
+        let Ok(len) = wire::samples::encode(samples, width, enc, &mut self.scratch) else {
             return false;
         };
         let data = self.scratch.get(..len).unwrap_or(&[]);
         let block = SampleBlock {
-            first_sample: first,
-            sets: sets as u16,
-            channels: C as u8,
+            description: self.description_id,
+            group,
+            first_sample: run.first as u32,
+            sets: run.sets as u16,
+            channels: width as u8,
             encoding: enc,
-            saturated,
+            saturated: run.saturated,
             unsent: self.sampler_unsent.wrapping_add(self.counters.unsent),
             replay,
             data,
@@ -271,15 +357,19 @@ impl<const C: usize> Packer<C> {
     fn take(&mut self, te: TimedEvent) {
         let (t, e) = (te.time_us, te.event);
         if matches!(e.kind, EventKind::Armed) {
-            // a new run: fresh log and counters, the description first
+            // a new run: fresh log, counters and group positions, the description first
             self.log.clear();
             self.counters = PackerCounters::default();
             self.sampler_unsent = 0;
             self.next_description_us = 0;
+            self.frontier = 0;
+            self.group_sent = [0; MAX_GROUPS];
         }
-        if let EventKind::RateChanged { hz } = e.kind {
-            self.cfg.sample_rate_hz = hz;
-            self.next_description_us = 0;
+        if let EventKind::RateChanged { hz } = e.kind
+            && hz != self.cfg.sample_rate_hz
+        {
+            // (the sampler's rate set directly, not by a command)
+            self.set_rate(hz);
         }
         if matches!(e.kind, EventKind::Release) {
             self.released(t);
@@ -294,6 +384,108 @@ impl<const C: usize> Packer<C> {
         let _ = self.events.push_back(te);
     }
 
+    /// The sampler's events, into the send queue and the log.
+    fn take_events<'r, S, L, const R: usize>(&mut self, lock: &mut L)
+    where
+        S: SampleSource<C>,
+        L: Lock<'r, S, C, R>,
+    {
+        while let Some(e) = lock.lock(|s| s.take_event()) {
+            self.take(e);
+        }
+    }
+
+    /// Live sample frames: each finished base block as a group-0 frame, and every other
+    /// group's samples in blocks of its block length (fewer at a hole in the record and when
+    /// sampling has stopped) — queued whole, or dropped whole and counted.
+    fn pack_live<'r, S, L, const R: usize>(&mut self, lock: &mut L)
+    where
+        S: SampleSource<C>,
+        L: Lock<'r, S, C, R>,
+    {
+        while let Some(g0) = self.plan.group(0) {
+            let rate = g0.rate;
+            let channels = &g0.channels;
+            let samples = &mut self.samples;
+            let Some((b, run, unsent)) = lock.lock(|s| {
+                s.take_block().map(|b| {
+                    let end = b.first.wrapping_add(b.len as u32);
+                    let run = s.gather(rate, channels, b.first, end, b.len, samples);
+                    (b, run, s.counters().unsent)
+                })
+            }) else {
+                break;
+            };
+            self.sampler_unsent = unsent;
+            self.frontier = self.frontier.max(b.first.wrapping_add(b.len as u32));
+            // (sets of the block the record no longer holds: the packer fell 0.5 s behind)
+            let lost = b.len.saturating_sub(run.sets) as u32;
+            if run.sets == 0 || !self.queue_block(b.time_us, 0, &run, false) {
+                self.counters.unsent = self.counters.unsent.wrapping_add(b.len as u32);
+                self.counters.dropped_frames = self.counters.dropped_frames.wrapping_add(1);
+            } else {
+                self.counters.unsent = self.counters.unsent.wrapping_add(lost);
+            }
+            self.pack_groups(lock, false);
+        }
+        let done = lock.lock(|s| !s.is_armed() && !s.has_block());
+        self.pack_groups(lock, done);
+    }
+
+    /// Groups 1 and up: their samples in the base ticks taken so far, a block of the group's
+    /// block length at a time; with `all`, what is left too (sampling has stopped).
+    fn pack_groups<'r, S, L, const R: usize>(&mut self, lock: &mut L, all: bool)
+    where
+        S: SampleSource<C>,
+        L: Lock<'r, S, C, R>,
+    {
+        for g in 1..self.plan.groups.len() {
+            let Some(gp) = self.plan.groups.get(g) else {
+                break;
+            };
+            let (rate, block_len) = (gp.rate, usize::from(gp.block_len));
+            loop {
+                let from = self.group_sent.get(g).copied().unwrap_or(self.frontier);
+                let end = self.frontier;
+                let pending = rate
+                    .samples_before(end)
+                    .saturating_sub(rate.samples_before(from));
+                if pending == 0 || (pending < block_len as u64 && !all) {
+                    break;
+                }
+                let Some(gp) = self.plan.groups.get(g) else {
+                    break;
+                };
+                let channels = &gp.channels;
+                let samples = &mut self.samples;
+                let (run, time_us) = lock.lock(|s| {
+                    let r = s.gather(rate, channels, from, end, block_len, samples);
+                    (r, s.due(r.first_tick))
+                });
+                if run.sets > 0 && !self.queue_block(time_us, g as u8, &run, false) {
+                    self.counters.dropped_frames = self.counters.dropped_frames.wrapping_add(1);
+                }
+                if let Some(sent) = self.group_sent.get_mut(g) {
+                    *sent = run.next;
+                }
+                if run.next <= from {
+                    break;
+                }
+            }
+        }
+    }
+
+    /// The self-description's period now, µs.
+    fn description_period(&self, armed: bool) -> u64 {
+        if armed {
+            self.cfg
+                .description_every_us
+                .min(DESCRIPTION_ARMED_EVERY_US)
+        } else {
+            self.cfg.description_every_us
+        }
+    }
+
     /// Main loop: pack, schedule and transmit. Never blocks; holds the lock only for copies.
     #[inline(never)]
     pub fn poll<'r, S, L, W, const R: usize>(&mut self, now_us: u64, lock: &mut L, link: &mut W)
@@ -304,18 +496,18 @@ impl<const C: usize> Packer<C> {
     {
         self.now_us = self.now_us.max(now_us);
         // 0. The sampler's events.
-        while let Some(e) = lock.lock(|s| s.take_event()) {
-            self.take(e);
-        }
+        self.take_events(lock);
         let armed = lock.lock(|s| s.is_armed());
-        // 1. The self-description: at arming and then about every second.
+        // 1. The self-description: at arming, then every DESCRIPTION_ARMED_EVERY_US while
+        //    armed and about every second while not, 20 ms after the release, on a Describe
+        //    and before a replay.
         let after_release = self.describe_after_release_us.is_some_and(|t| now_us >= t);
         if now_us >= self.next_description_us || after_release {
             let d = self.description();
             if let Some(len) = self.encode(now_us, Body::Description(d))
                 && self.queue(len)
             {
-                self.next_description_us = now_us.saturating_add(self.cfg.description_every_us);
+                self.next_description_us = now_us.saturating_add(self.description_period(armed));
                 if after_release {
                     self.describe_after_release_us = None;
                 }
@@ -333,6 +525,7 @@ impl<const C: usize> Packer<C> {
             {
                 let event = lock.lock(|s| Event {
                     sample: s.next_index(),
+                    replay: false,
                     kind: EventKind::Housekeeping {
                         battery_mv,
                         temperature_cdeg,
@@ -353,20 +546,8 @@ impl<const C: usize> Packer<C> {
                 _ => break,
             }
         }
-        // 4. Live sample blocks: queued whole, or dropped whole and counted.
-        loop {
-            let samples = &mut self.samples;
-            let Some((b, unsent)) =
-                lock.lock(|s| s.take_block(samples).map(|b| (b, s.counters().unsent)))
-            else {
-                break;
-            };
-            self.sampler_unsent = unsent;
-            if !self.queue_block(b.time_us, b.first, b.len, b.saturated, false) {
-                self.counters.unsent = self.counters.unsent.wrapping_add(b.len as u32);
-                self.counters.dropped_frames = self.counters.dropped_frames.wrapping_add(1);
-            }
-        }
+        // 4. Live sample frames.
+        self.pack_live(lock);
         // 5. A replay, a block at a time, only while the queue has room for a whole block.
         self.poll_replay(lock);
         // 6. The link.
@@ -379,83 +560,115 @@ impl<const C: usize> Packer<C> {
         S: SampleSource<C>,
         L: Lock<'r, S, C, R>,
     {
-        let block_len = usize::from(self.cfg.block_len);
-        let worst = wire::samples::rice_max_len(block_len, C) + 64;
         loop {
             if self.replay.is_none() {
-                let Some(ReplayRequest { from, count }) = self.replays.pop_front() else {
+                let Some(req) = self.replays.pop_front() else {
                     break;
                 };
+                let (next, end) = match self.plan.group(req.group) {
+                    Some(g) => (
+                        g.rate.tick_of(u64::from(req.from)),
+                        g.rate
+                            .tick_of(u64::from(req.from).saturating_add(u64::from(req.count))),
+                    ),
+                    // a group this stream does not have: nothing of it is held
+                    None => (0, 0),
+                };
+                let missing = if self.plan.group(req.group).is_some() {
+                    0
+                } else {
+                    u64::from(req.count)
+                };
                 self.replay = Some(Replay {
-                    next: from,
-                    end: from.wrapping_add(count),
-                    from,
-                    missing: 0,
+                    req,
+                    start: next,
+                    next,
+                    end,
+                    missing,
                 });
                 // a replay also brings the self-description, in case that was lost too
                 self.next_description_us = 0;
             }
             let Some(Replay {
+                req,
+                start,
                 next,
                 end,
-                from,
                 missing,
             }) = self.replay
             else {
                 break;
             };
-            if next == end {
-                self.replay = None;
-                let event = Event {
-                    sample: from,
-                    kind: EventKind::ReplayDone {
-                        from,
-                        count: end.wrapping_sub(from),
-                        missing,
-                    },
-                };
-                let _ = self.events.push_back(TimedEvent {
-                    time_us: self.now_us,
-                    event,
-                });
+            let Some(gp) = self.plan.group(req.group) else {
+                self.replay_done(req, start, missing);
+                continue;
+            };
+            let rate: Rate = gp.rate;
+            let recorded = lock.lock(|s| s.record().next_index());
+            if next >= end.min(recorded) {
+                self.replay_done(req, start, missing);
                 continue;
             }
+            let max = match req.max_sets {
+                0 => gp.block_len,
+                m => m,
+            };
+            let max = usize::from(max).min(MAX_BLOCK);
             // leave room for the live stream
+            let worst = wire::samples::rice_max_len(max, gp.channels.len()) + 64;
             if self.tx.free() < worst + 1024 {
                 break;
             }
-            // Events logged in this range go again first.
+            // Up to `max` consecutive recorded samples from `next`.
+            let channels = &gp.channels;
+            let samples = &mut self.samples;
+            let (run, time) = lock.lock(|s| {
+                let r = s.gather(rate, channels, next, end, max, samples);
+                (r, s.due(r.first_tick))
+            });
+            if run.sets > 0 && !self.queue_block(time, req.group, &run, true) {
+                break;
+            }
+            // Events logged among the base ticks this block covers go again, marked.
             // (field by field: a whole-struct copy between two fields of `self` makes the
             // compiler link a 1.5 KB memmove into the board build)
+            let covered = next..run.next.min(end);
             for &TimedEvent { time_us, event } in self.log.iter() {
-                let sample = event.sample;
-                if sample.wrapping_sub(next) < u32::from(self.cfg.block_len)
-                    && sample.wrapping_sub(from) < end.wrapping_sub(from)
-                {
+                if covered.contains(&event.sample) {
+                    let event = Event {
+                        replay: true,
+                        ..event
+                    };
                     let _ = self.events.push_back(TimedEvent { time_us, event });
                 }
             }
-            // Up to a block of consecutive recorded sets from `next`.
-            let samples = &mut self.samples;
-            let (run, time) = lock.lock(|s| {
-                let r = s.read_record(next, end, block_len, samples);
-                (r, s.due(r.first))
-            });
-            let RecordRun {
-                first,
-                sets,
-                skipped,
-                saturated,
-            } = run;
-            if sets > 0 && !self.queue_block(time, first, sets, saturated, true) {
-                break;
-            }
             self.replay = Some(Replay {
-                next: first.wrapping_add(sets as u32),
+                req,
+                start,
+                next: run.next.max(next.saturating_add(1)),
                 end,
-                from,
-                missing: missing.wrapping_add(skipped),
+                missing: missing.saturating_add(run.skipped),
             });
         }
+    }
+
+    /// The replay of `req` is over: a ReplayDone event at `start`, the base tick of the
+    /// first sample asked for.
+    fn replay_done(&mut self, req: ReplayRequest, start: u32, missing: u64) {
+        self.replay = None;
+        let event = Event {
+            sample: start,
+            replay: false,
+            kind: EventKind::ReplayDone {
+                group: req.group,
+                from: req.from,
+                count: req.count,
+                missing: u32::try_from(missing).unwrap_or(u32::MAX),
+            },
+        };
+        let _ = self.events.push_back(TimedEvent {
+            time_us: self.now_us,
+            event,
+        });
     }
 }

@@ -89,6 +89,11 @@ impl<const C: usize, const R: usize> Record<C, R> {
     pub fn next_index(&self) -> u32 {
         self.next
     }
+
+    /// Index of the oldest set the ring can still hold (sets before it are gone).
+    pub fn oldest_index(&self) -> u32 {
+        self.next.saturating_sub(R as u32)
+    }
 }
 
 #[cfg(test)]
@@ -105,6 +110,7 @@ mod tests {
         assert_eq!(r.get(249), Some(&[249, -249]));
         assert_eq!(r.get(150), Some(&[150, -150]));
         assert_eq!(r.get(149), None);
+        assert_eq!(r.oldest_index(), 150);
         assert_eq!(r.get(250), None);
         // an overrun skips 250..255
         r.push(256, &[1, 1]);

@@ -1,19 +1,21 @@
 //! The interrupt half of the sampling core: the fixed-rate sampler the sample timer drives.
 //!
-//! [`Sampler::tick`] runs in the sample-timer interrupt: it reads one sample set from the
-//! [`SampleSource`], detects overruns, writes the set into the RAM record and the current
-//! block, and hands finished blocks and events to the main loop's [`Packer`]. Bounded work, no
-//! encoding, no I/O besides the sensor reads.
+//! [`Sampler::tick`] runs in the sample-timer interrupt: it reads one whole sample set (every
+//! channel, every base tick) from the [`SampleSource`], detects overruns, writes the set into
+//! the RAM record, and hands finished blocks (where they are in the record) and events to the
+//! main loop's [`Packer`]. Bounded work, no encoding, no I/O besides the sensor reads.
 //!
 //! The sampler is the one resource the interrupt and the main loop share. The main loop takes
-//! it only briefly, through [`Lock`]: to take a finished block or an event, to read a block of
-//! the record for a replay, or to carry out an uplink command (arm, disarm, rate). On a board
+//! it only briefly, through [`Lock`]: to take a finished block or an event, to copy a group's
+//! samples out of the record ([`Sampler::gather`]: a live block of a group, or a replay), or
+//! to carry out an uplink command (arm, disarm, rate). On a board
 //! the lock is a critical section (`critical_section::Mutex`, or an RTIC resource lock); on
 //! the host it is a plain `&mut`.
 //!
 //! [`Packer`]: crate::packer::Packer
 use crate::config::{Config, MAX_BLOCK};
-use crate::layout::{Layout, saturation_mask};
+use crate::groups::Rate;
+use crate::layout::Layout;
 use crate::record::Record;
 use crate::source::{Housekeeping, SampleSource};
 use freedrop_shared::wire::{Event, EventKind, MAX_CHANNELS};
@@ -31,31 +33,12 @@ impl<'r, S, const C: usize, const R: usize> Lock<'r, S, C, R> for &mut Sampler<'
     }
 }
 
-pub(crate) struct Block<const C: usize> {
-    pub(crate) first: u32,
-    pub(crate) time_us: u64,
-    pub(crate) len: usize,
-    pub(crate) saturated: u32,
-    pub(crate) sets: [[i16; C]; MAX_BLOCK],
-}
-
-impl<const C: usize> Block<C> {
-    const EMPTY: Self = Block {
-        first: 0,
-        time_us: 0,
-        len: 0,
-        saturated: 0,
-        sets: [[0; C]; MAX_BLOCK],
-    };
-}
-
-/// A finished block's header, once its sets are copied out.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// A finished block of base-group sets: where it is in the record (the record holds the sets).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub(crate) struct BlockHead {
     pub(crate) first: u32,
     pub(crate) time_us: u64,
     pub(crate) len: usize,
-    pub(crate) saturated: u32,
 }
 
 /// An event and the time it happened, µs.
@@ -65,16 +48,20 @@ pub(crate) struct TimedEvent {
     pub(crate) event: Event,
 }
 
-/// A run of consecutive recorded sets copied out for a replay ([`Sampler::read_record`]).
+/// A run of one group's consecutive recorded samples copied out ([`Sampler::gather`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(crate) struct RecordRun {
-    /// index of the first set copied
-    pub(crate) first: u32,
-    /// sets copied
+pub(crate) struct GroupRun {
+    /// the group index of the first sample copied
+    pub(crate) first: u64,
+    /// samples copied
     pub(crate) sets: usize,
-    /// sets not held, skipped before the first
-    pub(crate) skipped: u32,
-    /// saturation mask of the sets copied
+    /// the group's samples not held, skipped before the first
+    pub(crate) skipped: u64,
+    /// the base tick to go on from (one past the last one looked at)
+    pub(crate) next: u32,
+    /// the base tick of the first sample copied
+    pub(crate) first_tick: u32,
+    /// saturation mask of the samples copied, bit c for the group's channel c
     pub(crate) saturated: u32,
 }
 
@@ -106,8 +93,8 @@ pub struct Sampler<'r, S, const C: usize, const R: usize> {
     /// is not the command's)
     t0_at_next_tick: bool,
     now_us: u64,
-    block: Block<C>,
-    ready: Deque<Block<C>, 2>,
+    block: BlockHead,
+    ready: Deque<BlockHead, 8>,
     events: Deque<TimedEvent, 16>,
     record: &'r mut Record<C, R>,
     counters: SamplerCounters,
@@ -135,7 +122,7 @@ impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Sampler<'r, S, C, R
             t0_index: 0,
             t0_at_next_tick: false,
             now_us: 0,
-            block: Block::EMPTY,
+            block: BlockHead::default(),
             ready: Deque::new(),
             events: Deque::new(),
             record,
@@ -208,24 +195,30 @@ impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Sampler<'r, S, C, R
         self.event(now_us, EventKind::Release);
     }
 
-    /// A new sample rate from the next set on.
+    /// A new sample rate, with a RateChanged event. The rate is constant within an arming:
+    /// while armed, sampling stops (Disarmed), the rate changes and sampling starts again
+    /// (Armed, index 0, a fresh record). `Packer::command` does the same, and packs what the
+    /// old arming left between the two; called directly while armed, the sets not yet packed
+    /// are lost with the record.
     pub fn set_rate(&mut self, hz: u32, now_us: u64) {
         if hz == 0 {
             return;
         }
         self.now_us = self.now_us.max(now_us);
-        self.finish_block();
+        let was_armed = self.armed;
+        self.disarm();
         self.rate_hz = hz;
-        self.t0_us = self.now_us;
-        self.t0_index = self.next;
-        self.t0_at_next_tick = true;
         self.event(self.now_us, EventKind::RateChanged { hz });
+        if was_armed {
+            self.arm(self.now_us);
+        }
     }
 
     /// An event at the current sample index (also for the main loop's own events).
     pub fn event(&mut self, now_us: u64, kind: EventKind) {
         let event = Event {
             sample: self.next,
+            replay: false,
             kind,
         };
         if self.events.is_full() {
@@ -302,13 +295,8 @@ impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Sampler<'r, S, C, R
         if self.block.len == 0 {
             self.block.first = index;
             self.block.time_us = now_us;
-            self.block.saturated = 0;
         }
-        self.block.saturated |= saturation_mask(&set, &self.saturation);
-        if let Some(slot) = self.block.sets.get_mut(self.block.len) {
-            *slot = set;
-            self.block.len += 1;
-        }
+        self.block.len += 1;
         self.next = index.wrapping_add(1);
         self.counters.sampled = self.counters.sampled.wrapping_add(1);
         if self.block.len >= self.block_len {
@@ -316,32 +304,26 @@ impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Sampler<'r, S, C, R
         }
     }
 
-    /// Hand the current block to the packer (or drop it, counted, if the packer is behind).
+    /// Hand the current block to the packer (or drop it, counted, if the packer is behind;
+    /// its sets stay in the record for a replay).
     fn finish_block(&mut self) {
         if self.block.len == 0 {
             return;
         }
-        let done = core::mem::replace(&mut self.block, Block::EMPTY);
-        let n = done.len as u32;
+        let done = core::mem::take(&mut self.block);
         if self.ready.push_back(done).is_err() {
-            self.counters.unsent = self.counters.unsent.wrapping_add(n);
+            self.counters.unsent = self.counters.unsent.wrapping_add(done.len as u32);
         }
     }
 
-    /// The oldest finished block: its sets copied into `out` (`len × C` values, set-major).
-    pub(crate) fn take_block(&mut self, out: &mut [i16]) -> Option<BlockHead> {
-        let b = self.ready.front()?;
-        for (set, dst) in b.sets.iter().take(b.len).zip(out.chunks_exact_mut(C)) {
-            dst.copy_from_slice(set);
-        }
-        let head = BlockHead {
-            first: b.first,
-            time_us: b.time_us,
-            len: b.len,
-            saturated: b.saturated,
-        };
-        self.ready.pop_front();
-        Some(head)
+    /// The oldest finished block, taken.
+    pub(crate) fn take_block(&mut self) -> Option<BlockHead> {
+        self.ready.pop_front()
+    }
+
+    /// Whether a finished block waits for the packer.
+    pub(crate) fn has_block(&self) -> bool {
+        !self.ready.is_empty()
     }
 
     /// The oldest event not yet taken.
@@ -349,42 +331,76 @@ impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Sampler<'r, S, C, R
         self.events.pop_front()
     }
 
-    /// Up to `max` consecutive recorded sets of `next..end` into `out`: sets not held are
-    /// skipped at the start (counted in `skipped`) and end the run after it.
-    pub(crate) fn read_record(
+    /// Up to `max` consecutive recorded samples of a group (rate `rate`, channels
+    /// `channels`) taken at the base ticks `from..end`, into `out` (sample-major, the group's
+    /// channels in order): samples not held are skipped at the start (counted in `skipped`)
+    /// and end the run after it. Ticks not yet sampled are not looked at.
+    pub(crate) fn gather(
         &self,
-        next: u32,
+        rate: Rate,
+        channels: &[u8],
+        from: u32,
         end: u32,
         max: usize,
         out: &mut [i16],
-    ) -> RecordRun {
-        let mut n = 0usize;
-        let mut i = next;
-        let mut saturated = 0u32;
-        let mut skipped = 0u32;
-        while i != end && n < max {
-            match self.record.get(i) {
-                Some(set) => {
-                    saturated |= saturation_mask(set, &self.saturation);
-                    if let Some(dst) = out.get_mut(n * C..(n + 1) * C) {
-                        dst.copy_from_slice(set);
-                    }
-                    n += 1;
-                    i = i.wrapping_add(1);
-                }
-                None if n == 0 => {
-                    skipped = skipped.wrapping_add(1);
-                    i = i.wrapping_add(1);
-                }
-                None => break,
-            }
+    ) -> GroupRun {
+        let end = end.min(self.record.next_index());
+        let mut k = rate.samples_before(from);
+        let mut skipped = 0u64;
+        // the samples the ring no longer holds, skipped at once
+        let oldest = rate.samples_before(self.record.oldest_index());
+        if k < oldest {
+            let last = rate.samples_before(end).max(k);
+            skipped = oldest.min(last) - k;
+            k = oldest.min(last);
         }
-        RecordRun {
-            first: i.wrapping_sub(n as u32),
-            sets: n,
+        let width = channels.len();
+        let mut run = GroupRun {
+            first: k,
+            sets: 0,
             skipped,
-            saturated,
+            next: from,
+            first_tick: from,
+            saturated: 0,
+        };
+        loop {
+            let tick = rate.tick_of(k);
+            if tick >= end || run.sets >= max {
+                run.next = if run.sets >= max { tick } else { end.max(from) };
+                break;
+            }
+            match self.record.get(tick) {
+                Some(set) => {
+                    if run.sets == 0 {
+                        run.first = k;
+                        run.first_tick = tick;
+                    }
+                    let base = run.sets * width;
+                    for (j, &c) in channels.iter().enumerate() {
+                        let v = set.get(usize::from(c)).copied().unwrap_or(0);
+                        if let Some(o) = out.get_mut(base + j) {
+                            *o = v;
+                        }
+                        let sat = self
+                            .saturation
+                            .get(usize::from(c))
+                            .copied()
+                            .unwrap_or(u16::MAX);
+                        if v.unsigned_abs() >= sat {
+                            run.saturated |= 1 << j;
+                        }
+                    }
+                    run.sets += 1;
+                }
+                None if run.sets == 0 => run.skipped += 1,
+                None => {
+                    run.next = tick;
+                    break;
+                }
+            }
+            k += 1;
         }
+        run
     }
 
     /// Battery and temperature from the source (under the lock: it shares the sensor bus).

@@ -27,6 +27,9 @@ pub const MULTI: u8 = 0x40;
 /// Scale, g per LSB: 1/20.5 LSB/g, the data sheet's typical sensitivity (a flight unit's own
 /// calibration replaces it in the channel table).
 pub const SCALE_G: f32 = 1.0 / 20.5;
+/// Output data rate, Hz (BW_RATE code 0x0F, as [`Adxl375::new`] sets it): the part makes a
+/// new reading this often, so the stream samples it at this rate (`layout::ADXL375_GROUP`).
+pub const OUTPUT_RATE_HZ: u32 = 3200;
 /// Full-scale counts (13-bit signed): readings at ±4095 are saturated.
 pub const SATURATION: i16 = 4095;
 
