@@ -166,7 +166,7 @@ impl Link {
             }
             let mut copy = self.frame.clone();
             if let Some(body) = copy.split_last_mut().map(|(_, body)| body)
-                && let Ok(f) = wire::decode_frame(body)
+                && let Ok(wire::Decoded::Frame { frame: f, .. }) = wire::decode_frame(body)
             {
                 if self.armed_us.is_none()
                     && matches!(
@@ -353,8 +353,10 @@ where
         let n_gaps = gaps.len() as u32;
         for (from, count) in gaps {
             let c = Command::Replay {
+                group: 0,
                 from: from as u32,
                 count: count as u32,
+                max_sets: 0,
             };
             let n = wire::encode_command(0, c, &mut buf).map_err(|e| RemoteError::Io {
                 port: "telemetry",

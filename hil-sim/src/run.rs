@@ -206,8 +206,10 @@ pub fn run_inproc(
         }
         for (from, count) in gaps {
             t.command(Command::Replay {
+                group: 0,
                 from: from as u32,
                 count: count as u32,
+                max_sets: 0,
             });
         }
         drain(&mut t, &mut uart, &mut channel, &mut now);
@@ -507,6 +509,7 @@ pub fn summarise(case: &Case, cfg: &RunConfig, out: &RunOutput) -> Summary {
         encoding: match cfg.encoding {
             Encoding::Raw => "raw".into(),
             Encoding::Rice => "compressed".into(),
+            Encoding::Other(c) => format!("encoding {c}"),
         },
         sets_sent: u64::from(out.counters.sampled),
         sets_received: seg.map_or(0, |s| s.len() as u64),

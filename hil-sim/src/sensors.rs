@@ -180,6 +180,19 @@ impl ChannelModel {
         {
             return count;
         }
+        // A digital part updates on its own clock, at multiples of its output interval from the
+        // first read: its new value is the input at that instant, up to one sample interval
+        // before this read — taken back along the input's slope (the firmware reports it at
+        // the update instant, docs/wire-format.md §4).
+        let update = self.hold_every.map_or(t, |every| {
+            self.held.map_or(t, |(since, _)| {
+                since + ((t - since) / every + 1e-9).floor() * every
+            })
+        });
+        let x = Input {
+            truth: x.truth - x.slope * (t - update),
+            ..x
+        };
         let jitter = if e.jitter > 0.0 {
             Normal::new(0.0, e.jitter).map_or(0.0, |n| n.sample(rng))
         } else {
@@ -203,12 +216,9 @@ impl ChannelModel {
         let c = ((v - self.offset) / self.scale).round();
         let s = f64::from(self.saturation);
         let count = c.clamp(-s, s) as i16;
-        if let Some(every) = self.hold_every {
-            // the part updates on its own clock: hold from the last update instant
-            let since = self.held.map_or(t, |(since, _)| {
-                since + ((t - since) / every).floor() * every
-            });
-            self.held = Some((since, count));
+        if self.hold_every.is_some() {
+            // hold from the update instant
+            self.held = Some((update, count));
         }
         count
     }
@@ -344,6 +354,41 @@ mod tests {
         let sd = (finals.iter().map(|v| v * v).sum::<f64>() / finals.len() as f64).sqrt();
         // after 0.25 s: σ = 1·√0.25 = 0.5 (400 runs: ±7 % at 2σ)
         assert!((sd / 0.5 - 1.0).abs() < 0.1, "{sd}");
+    }
+
+    #[test]
+    fn a_digital_part_reads_its_input_at_its_own_update_instants() {
+        // the ADXL375 at 3,200 Hz read at 10,000 Hz on a 1,000 g/s ramp: each value is the
+        // ramp at the part's update instant k/3,200, not at the (up to 0.31 ms later) read
+        let l = standard_9([1.0, 0.0, 0.0]);
+        let mut a = ChannelModel::new(&l[0], 10_000.0);
+        let mut r = rng(5);
+        let scale = f64::from(l[0].scale);
+        let (mut at_update, mut at_read, mut n) = (0.0, 0.0, 0.0);
+        for i in 0..30_000u32 {
+            let t = f64::from(i) * 1e-4;
+            let ramp = |t: f64| 1000.0 * (t % 0.1);
+            let c = a.read_input(
+                t,
+                Input {
+                    truth: ramp(t),
+                    slope: 1000.0,
+                    ..Input::default()
+                },
+                &mut r,
+            );
+            let k = (f64::from(i) * 3200.0 / 10_000.0 + 1e-9).floor();
+            let u = k / 3200.0;
+            if t % 0.1 < 0.099 && u % 0.1 < 0.099 && u % 0.1 > 1e-3 {
+                at_update += f64::from(c) * scale - ramp(u);
+                at_read += f64::from(c) * scale - ramp(t);
+                n += 1.0;
+            }
+        }
+        // noise σ ≈ 0.2 g: the mean over ~29,000 reads is good to ±0.01 g
+        assert!((at_update / n).abs() < 0.01, "{}", at_update / n);
+        // against the read instant the hold lags 0.150 ms on average: −0.150 g
+        assert!((at_read / n + 0.150).abs() < 0.02, "{}", at_read / n);
     }
 
     #[test]

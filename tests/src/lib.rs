@@ -10,6 +10,8 @@
 //!   what ran and what it printed.
 //! - [`hostile`]: the table of hostile command lines of issue 16 (exit code and message each),
 //!   and the bad files they name.
+//! - [`vectors`]: the wire-format test vectors of `docs/wire-vectors/`, made by the firmware
+//!   core and cut, corrupted or extended as a link or a later firmware would.
 //! - [`qemu`]: the `firmware/qemu` ELF and `qemu-system-arm` for the tests that need them.
 //!
 //! A crate's integration tests use it as a dev-dependency (`freedrop-tests = { path = ... }`);
@@ -23,6 +25,7 @@ pub mod hostile;
 pub mod link;
 pub mod qemu;
 pub mod source;
+pub mod vectors;
 
 pub use cli::{Cli, Run, Spawned};
 pub use link::Link;

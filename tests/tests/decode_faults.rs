@@ -1,7 +1,8 @@
 //! The ground decoder against a damaged link (issue #6): a capture made by the firmware core
 //! from the simulator's run 204, then bit errors at 1e-5 … 1e-3, dropped and inserted bytes,
 //! and a 5 ms burst of garbage at release. Every frame the faults did not touch must decode,
-//! no frame they touched may, and the gaps must be reported exactly.
+//! no frame they touched may — but for a frame touched only in its delimiter, which the decoder
+//! may recover whole (docs/wire-format.md S4) — and the gaps must be reported exactly.
 use freedrop_ground::assemble::Assembly;
 use freedrop_ground::decode::decode_bytes;
 use freedrop_ground::deframe::{Content, Deframer, Good, Item};
@@ -42,10 +43,13 @@ fn clean() -> (Vec<u8>, Spans, BTreeMap<u32, Good>) {
     (bytes, frames, by_seq)
 }
 
-/// A fault plan on the clean stream: the damaged bytes and the set of touched frames.
+/// A fault plan on the clean stream: the damaged bytes, the set of touched frames, and of
+/// those the frames touched only in their delimiter (their bytes intact: a decoder may
+/// recover them, docs/wire-format.md S4, and then they must be exactly the original).
 struct Damage {
     bytes: Vec<u8>,
     touched: BTreeSet<usize>,
+    delimiter_only: BTreeSet<usize>,
 }
 
 fn frame_of(frames: &[(usize, usize)], off: usize) -> usize {
@@ -65,18 +69,26 @@ fn damage(
 ) -> Damage {
     let mut r = StdRng::seed_from_u64(seed);
     let mut touched = BTreeSet::new();
+    let mut in_body = BTreeSet::new();
+    let mut hit = |i: usize| {
+        let f = frame_of(frames, i);
+        touched.insert(f);
+        if frames.get(f).is_none_or(|&(_, e)| i + 1 != e) {
+            in_body.insert(f);
+        }
+    };
     let mut flipped = bytes.to_vec();
     for (i, b) in flipped.iter_mut().enumerate() {
         for bit in 0..8 {
             if r.random::<f64>() < ber {
                 *b ^= 1 << bit;
-                touched.insert(frame_of(frames, i));
+                hit(i);
             }
         }
     }
     let drop_at: BTreeSet<usize> = (0..drops).map(|_| r.random_range(0..bytes.len())).collect();
     for &i in &drop_at {
-        touched.insert(frame_of(frames, i));
+        hit(i);
     }
     let mut insert_at: BTreeMap<usize, Vec<u8>> = BTreeMap::new();
     for _ in 0..inserts {
@@ -92,7 +104,10 @@ fn damage(
     // An insertion before byte `at` touches the frame holding `at` unless `at` starts a frame.
     for &at in insert_at.keys() {
         if !frames.iter().any(|&(s, _)| s == at) {
-            touched.insert(frame_of(frames, at));
+            // inside a frame, or just before its delimiter: its bytes are no longer its own
+            let f = frame_of(frames, at);
+            touched.insert(f);
+            in_body.insert(f);
         }
     }
     let mut out = Vec::with_capacity(bytes.len() + 600);
@@ -104,9 +119,11 @@ fn damage(
             out.push(b);
         }
     }
+    let delimiter_only = touched.difference(&in_body).copied().collect();
     Damage {
         bytes: out,
         touched,
+        delimiter_only,
     }
 }
 
@@ -137,7 +154,8 @@ fn check(name: &str, dmg: &Damage, frames: &[(usize, usize)], by_seq: &BTreeMap<
     let got: BTreeSet<u32> = decoded.iter().map(|g| g.seq).collect();
     assert_eq!(got.len(), decoded.len(), "{name}: a frame decoded twice");
     let lost: Vec<_> = want.difference(&got).collect();
-    let invented: Vec<_> = got.difference(&want).collect();
+    let may: BTreeSet<u32> = dmg.delimiter_only.iter().map(|&i| seqs[i]).collect();
+    let invented: Vec<_> = got.difference(&want).filter(|s| !may.contains(s)).collect();
     assert!(
         lost.is_empty(),
         "{name}: untouched frames not decoded: {lost:?}"
@@ -173,10 +191,11 @@ fn check(name: &str, dmg: &Damage, frames: &[(usize, usize)], by_seq: &BTreeMap<
         a.undescribed_sets, 0,
         "{name}: sets before the first surviving description attach to it"
     );
-    // The gaps: exactly the sample sets of the touched sample frames …
+    // The gaps: exactly the sample sets of the sample frames not decoded (the touched ones,
+    // but for those recovered whole) …
     let mut missing: BTreeSet<u64> = BTreeSet::new();
-    for (i, seq) in seqs.iter().enumerate() {
-        if dmg.touched.contains(&i)
+    for seq in &seqs {
+        if !got.contains(seq)
             && let Some((a0, a1)) = sample_range(&by_seq[seq])
         {
             missing.extend(a0..a1);

@@ -59,8 +59,11 @@ fn a_capture_that_begins_mid_frame() {
     for piece in s.split(|&b| b == 0) {
         let mut buf = piece.to_vec();
         if matches!(
-            wire::decode_frame(&mut buf).map(|f| f.body),
-            Ok(Body::Samples(_))
+            wire::decode_frame(&mut buf).map(|f| match f {
+                wire::Decoded::Frame { frame, .. } => Some(frame.body),
+                _ => None,
+            }),
+            Ok(Some(Body::Samples(_)))
         ) {
             start = off + 5;
             break;
@@ -130,7 +133,10 @@ fn sequence_numbers_wrap_without_a_gap() {
     let mut out = vec![];
     for (k, piece) in s.split(|&b| b == 0).filter(|p| !p.is_empty()).enumerate() {
         let mut buf = piece.to_vec();
-        let mut f = wire::decode_frame(&mut buf).unwrap();
+        let wire::Decoded::Frame { frame: mut f, .. } = wire::decode_frame(&mut buf).unwrap()
+        else {
+            panic!("a version-2 frame")
+        };
         f.seq = (u32::MAX - 3).wrapping_add(k as u32);
         let mut enc = vec![0u8; wire::MAX_FRAME];
         let n = wire::encode_frame(&f, &mut enc).unwrap();
@@ -166,8 +172,10 @@ fn replayed_frames_merge_with_live_ones() {
         command(
             &mut t,
             Command::Replay {
+                group: 0,
                 from: g.from as u32,
                 count: g.count as u32,
+                max_sets: 0,
             },
         );
         for _ in 0..60 {

@@ -109,6 +109,13 @@ pub fn run_reduce(a: ReduceArgs) -> Result<String, Failure> {
         (None, Some(path)) => {
             check_channels(&case, path).map_err(|e| input_error(&e))?;
             let tel = read_telemetry(path).map_err(|e| input_error(&e))?;
+            if tel.unaligned > 0 {
+                eprintln!(
+                    "{}: {} rows left out: a slower sensor group's channel has no value there (outside its samples, or in one of its gaps)",
+                    path.display(),
+                    tel.unaligned
+                );
+            }
             let span = tel
                 .time
                 .last()

@@ -3,7 +3,7 @@
 //! gyro-free layout's six accelerometers — and its check against the case through the
 //! stream's self-description (`link.json`).
 use super::gyro_free::GYRO_FREE_COLUMNS;
-use super::{MIN_SAMPLES, ReduceError, check_length};
+use super::{MIN_SAMPLES, ReduceError, check_length, groups};
 use crate::case::Case;
 use crate::columns::{Cells, read_columns};
 use std::path::Path;
@@ -25,13 +25,27 @@ pub struct InstrumentRecord {
     /// GAYMBTI, GAZMBTI (tail), GAZMBLI, GAZMBRI (left and right of the cg). The rates are
     /// then integrated from the angular accelerations the pairs measure.
     pub gyro_free: Option<[Vec<f64>; 6]>,
+    /// Base rows left out because a slower group's channel has no value there (outside the
+    /// group's span, or in one of its gaps).
+    pub unaligned: usize,
 }
 
+/// What a telemetry file without the reduction's columns is told.
+const NEEDS: &str = "(the reduction needs the gyros PBBI, QBBI, RBBI and an accelerometer triad)";
+
+/// Every column the instrument path may read, besides TIME.
+const COLUMNS: [&str; 9] = [
+    "PBBI", "QBBI", "RBBI", "GAXMBBI", "GAYMBBI", "GAZMBBI", "GAXMBNI", "GAYMBNI", "GAZMBNI",
+];
+
 /// Read telemetry.csv: TIME, the gyros and the cg or the nose accelerometer triad, or the
-/// gyro-free layout's six accelerometers (then no gyros).
+/// gyro-free layout's six accelerometers (then no gyros). A channel of a slower sensor group
+/// comes from the group's file beside it ([`groups`](super::groups)), brought to the base
+/// instants; the base rows where it has no value are left out
+/// ([`InstrumentRecord::unaligned`]).
 pub fn read_telemetry(path: &Path) -> Result<InstrumentRecord, ReduceError> {
-    // which of the chosen columns are what
-    let mut layout = (false, false, false); // (gyro-free, cg triad, nose triad)
+    let wanted: Vec<&str> = COLUMNS.iter().chain(&GYRO_FREE_COLUMNS).copied().collect();
+    let mut names: Vec<String> = vec![];
     let hint = |t: f64, prev: f64| {
         format!(
             "TIME {t} does not increase (after {prev}; a gap or a second segment? reduce one segment at a time)"
@@ -41,63 +55,99 @@ pub fn read_telemetry(path: &Path) -> Result<InstrumentRecord, ReduceError> {
         path,
         |head| {
             let find = |n: &str| head.iter().position(|h| h == n);
-            let need = |n: &str| {
-                find(n).ok_or_else(|| format!("no column {n} (the reduction needs the gyros PBBI, QBBI, RBBI and an accelerometer triad)"))
-            };
-            let all =
-                |names: &[&str]| -> Option<Vec<usize>> { names.iter().map(|n| find(n)).collect() };
-            let mut idx = vec![need("TIME")?];
-            if find("PBBI").is_none()
-                && let Some(gf) = all(&GYRO_FREE_COLUMNS)
-            {
-                layout.0 = true;
-                idx.extend(gf);
-                return Ok(idx);
+            let mut idx = vec![find("TIME").ok_or(format!("no column TIME {NEEDS}"))?];
+            for w in &wanted {
+                if let Some(i) = find(w) {
+                    idx.push(i);
+                    names.push(w.to_string());
+                }
             }
-            idx.extend([need("PBBI")?, need("QBBI")?, need("RBBI")?]);
-            let cg = all(&["GAXMBBI", "GAYMBBI", "GAZMBBI"]);
-            let nose = all(&["GAXMBNI", "GAYMBNI", "GAZMBNI"]);
-            if cg.is_none() && nose.is_none() {
-                return Err("no accelerometer triad (GAXMBBI… or GAXMBNI…)".into());
-            }
-            layout.1 = cg.is_some();
-            layout.2 = nose.is_some();
-            idx.extend(cg.into_iter().flatten());
-            idx.extend(nose.into_iter().flatten());
             Ok(idx)
         },
         Cells::Finite(Some(&hint)),
     )?;
     let mut cols = table.cols.into_iter();
-    let time = cols.next().unwrap_or_default();
-    check_length("samples", time.len(), MIN_SAMPLES).map_err(|e| ReduceError::Input {
+    let mut time = cols.next().unwrap_or_default();
+    let mut by_name: Vec<(String, Vec<f64>)> = names.into_iter().zip(cols).collect();
+    // the slower groups' channels the base file lacks, at the base instants
+    for file in groups::group_files(path) {
+        let missing: Vec<&str> = wanted
+            .iter()
+            .copied()
+            .filter(|w| !by_name.iter().any(|(n, _)| n == w))
+            .collect();
+        if missing.is_empty() {
+            break;
+        }
+        let g = groups::read_group(&file, &missing)?;
+        let r = groups::resample(&g, &time)?;
+        by_name.extend(g.names.iter().cloned().zip(r.columns));
+    }
+    let before = time.len();
+    let keep: Vec<bool> = (0..time.len())
+        .map(|i| {
+            by_name
+                .iter()
+                .all(|(_, c)| c.get(i).is_some_and(|v| v.is_finite()))
+        })
+        .collect();
+    let kept = |v: Vec<f64>| -> Vec<f64> {
+        v.into_iter()
+            .zip(&keep)
+            .filter_map(|(x, &k)| k.then_some(x))
+            .collect()
+    };
+    time = kept(time);
+    for (_, c) in by_name.iter_mut() {
+        *c = kept(std::mem::take(c));
+    }
+    let unaligned = before - time.len();
+    let bad = |message: String| ReduceError::Input {
         path: path.display().to_string(),
-        message: e.to_string(),
-    })?;
-    let (gyro_free, has_cg, has_nose) = layout;
-    if gyro_free {
+        message,
+    };
+    check_length("samples", time.len(), MIN_SAMPLES).map_err(|e| bad(e.to_string()))?;
+    let mut take = |n: &str| -> Option<Vec<f64>> {
+        let i = by_name.iter().position(|(m, _)| m == n)?;
+        Some(by_name.swap_remove(i).1)
+    };
+    let mut triad = |names: [&str; 3]| -> Option<[Vec<f64>; 3]> {
+        let [a, b, c] = names.map(|n| take(n));
+        Some([a?, b?, c?])
+    };
+    let rates = triad(["PBBI", "QBBI", "RBBI"]);
+    let ga_cg = triad(["GAXMBBI", "GAYMBBI", "GAZMBBI"]);
+    let ga_nose = triad(["GAXMBNI", "GAYMBNI", "GAZMBNI"]);
+    let Some(rates) = rates else {
+        let gf: Option<Vec<Vec<f64>>> = GYRO_FREE_COLUMNS.iter().map(|n| take(n)).collect();
+        let Some(Ok(gf)) = gf.map(<[Vec<f64>; 6]>::try_from) else {
+            return Err(bad(format!("line 1: no column PBBI {NEEDS}")));
+        };
         // (no gyros: the rates come from the accelerometers)
         let zeros = vec![0.0; time.len()];
-        let gf = [(); 6].map(|_| cols.next().unwrap_or_default());
         return Ok(InstrumentRecord {
             rates: [zeros.clone(), zeros.clone(), zeros],
             gyro_free: Some(gf),
             time,
+            unaligned,
             ..Default::default()
         });
+    };
+    if ga_cg.is_none() && ga_nose.is_none() {
+        return Err(bad(
+            "line 1: no accelerometer triad (GAXMBBI… or GAXMBNI…)".into()
+        ));
     }
-    let mut next3 = || [(); 3].map(|_| cols.next().unwrap_or_default());
-    let rates = next3();
-    let ga_cg = has_cg.then(&mut next3);
-    let ga_nose = has_nose.then(&mut next3);
     Ok(InstrumentRecord {
         time,
         ga_cg,
         rates,
         ga_nose,
         gyro_free: None,
+        unaligned,
     })
 }
+
 /// Check telemetry against the case through `link.json` beside it (written by `freedrop
 /// decode` with the stream's self-description): the columns the reduction uses must sit where
 /// the case puts them — the cg triad at the cg, the nose triad at the case's nose point (to

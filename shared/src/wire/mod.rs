@@ -511,13 +511,7 @@ type Header = (u8, u32, u64, u32);
 fn parse(body: &[u8]) -> Result<Decoded<'_>, WireError> {
     let ((_, seq, time_us, kind), rest): (Header, &[u8]) =
         postcard::take_from_bytes(body).map_err(|_| WireError::Malformed)?;
-    let unknown = |what| {
-        Ok(Decoded::Unknown {
-            seq,
-            time_us,
-            what,
-        })
-    };
+    let unknown = |what| Ok(Decoded::Unknown { seq, time_us, what });
     let frame = |body, left: &[u8], description_id| {
         Ok(Decoded::Frame {
             frame: Frame {
@@ -639,7 +633,9 @@ mod tests {
     fn back(w: &mut [u8]) -> Frame<'_> {
         let len = w.len() - 1;
         match decode_frame(&mut w[..len]).unwrap() {
-            Decoded::Frame { frame, extra: 0, .. } => frame,
+            Decoded::Frame {
+                frame, extra: 0, ..
+            } => frame,
             other => panic!("{other:?}"),
         }
     }
@@ -771,7 +767,10 @@ mod tests {
             Ok(Decoded::Unknown {
                 seq: 5,
                 time_us: 300,
-                what: Unknown::EventKind { kind: 20, sample: 7 }
+                what: Unknown::EventKind {
+                    kind: 20,
+                    sample: 7
+                }
             })
         );
         // a Release with two bytes a later version appended
@@ -878,7 +877,9 @@ mod tests {
         assert_eq!(wire(&f), enc);
         assert_eq!(
             enc,
-            [0x07, 0x02, 0x05, 0xAC, 0x02, 0x02, 0x07, 0x06, 0x01, 0xDE, 0x9B, 0x60, 0xB9, 0x00]
+            [
+                0x07, 0x02, 0x05, 0xAC, 0x02, 0x02, 0x07, 0x06, 0x01, 0xDE, 0x9B, 0x60, 0xB9, 0x00
+            ]
         );
     }
 

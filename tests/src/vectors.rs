@@ -1,0 +1,332 @@
+//! The wire-format test vectors (`docs/wire-vectors/`, cited by `docs/wire-format.md` §8 as
+//! normative examples): small captures made by the firmware core itself, then cut, corrupted,
+//! thinned or extended as a link or a later firmware would, each exercising the stream rules a
+//! decoder must get right. Deterministic: the same bytes on every run, so the committed
+//! captures are checked against this generator (`tests/tests/wire_vectors.rs`) and the
+//! expected outputs beside them against the decoder.
+//!
+//! Write them with `cargo run -p freedrop-tests --example wire-vectors -- docs/wire-vectors`.
+use crate::firmware::config;
+use crate::link::Link;
+use crate::source::Synthetic;
+use freedrop_firmware::layout::standard_9;
+use freedrop_firmware::onboard::Onboard;
+use freedrop_firmware::record::Record;
+use freedrop_shared::wire::{self, Body, Command, Decoded, Encoding};
+
+/// One test vector.
+pub struct Vector {
+    /// Directory name under `docs/wire-vectors/`.
+    pub name: &'static str,
+    /// What it exercises, and the rules of `docs/wire-format.md` it is the example of.
+    pub about: &'static str,
+    /// The capture.
+    pub bytes: Vec<u8>,
+}
+
+/// A drop as the firmware core streams it: armed at 0, released at set 10, `sets` sets at
+/// `rate`, disarmed, drained; `commands` carried out after the given set (or, at index
+/// `u32::MAX`, after disarming).
+struct Drop {
+    rate: u32,
+    block: u16,
+    encoding: Encoding,
+    sets: u32,
+    seed: u64,
+    commands: Vec<(u32, Command)>,
+}
+
+impl Drop {
+    fn new(rate: u32, block: u16, encoding: Encoding, sets: u32) -> Drop {
+        Drop {
+            rate,
+            block,
+            encoding,
+            sets,
+            seed: 7,
+            commands: vec![],
+        }
+    }
+
+    /// The bytes the firmware sends; `after` is called with the bytes sent by the end of the
+    /// drop (before the post-disarm commands), so a vector can thin them before the replies.
+    fn stream(&self, after: impl FnOnce(Vec<u8>) -> Vec<u8>) -> Vec<u8> {
+        let mut record: Box<Record<9, 5120>> = Box::default();
+        let mut t = Onboard::new(
+            Synthetic::new(self.seed),
+            standard_9([1.2, 0.0, 0.05]),
+            config("VECTOR", self.rate, self.block, self.encoding),
+            &mut record,
+        );
+        let mut link = Link::unlimited();
+        let dt = 1e6 / f64::from(self.rate);
+        let at = |i: u32| (f64::from(i) * dt).round() as u64;
+        t.arm(0);
+        for i in 0..self.sets {
+            for (_, c) in self.commands.iter().filter(|(k, _)| *k == i) {
+                t.command(*c);
+            }
+            if i == 10 {
+                t.release(at(i));
+            }
+            t.tick(at(i));
+            t.poll(at(i), &mut link);
+        }
+        t.disarm();
+        let end = at(self.sets);
+        for k in 0..200 {
+            t.poll(end + k * 100, &mut link);
+        }
+        let live = after(link.into_bytes());
+        let mut link = Link::unlimited();
+        for (_, c) in self.commands.iter().filter(|(k, _)| *k == u32::MAX) {
+            t.command(*c);
+            for k in 0..400 {
+                t.poll(end + 20_000 + k * 100, &mut link);
+            }
+        }
+        [live, link.into_bytes()].concat()
+    }
+}
+
+/// What a frame is, as the reference decoder reads it.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Kind {
+    /// A Description.
+    Description,
+    /// A sample block of a group: (group, first sample, sets).
+    Samples(u8, u32, u16),
+    /// An event (its kind's name).
+    Event(String),
+    /// Anything else.
+    Other,
+}
+
+/// The frames of a clean stream, each with its delimiter, and what each is.
+pub fn frames(bytes: &[u8]) -> Vec<(Vec<u8>, Kind)> {
+    bytes
+        .split_inclusive(|&b| b == 0)
+        .map(|f| {
+            let mut buf = f.to_vec();
+            let n = buf.len().saturating_sub(1);
+            let kind = match wire::decode_frame(&mut buf[..n]) {
+                Ok(Decoded::Frame { frame, .. }) => match frame.body {
+                    Body::Description(_) => Kind::Description,
+                    Body::Samples(s) => Kind::Samples(s.group, s.first_sample, s.sets),
+                    Body::Event(e) => Kind::Event(format!("{:?}", e.kind)),
+                    Body::Command(_) => Kind::Other,
+                },
+                _ => Kind::Other,
+            };
+            (f.to_vec(), kind)
+        })
+        .collect()
+}
+
+/// A frame built from its body bytes: CRC-32 appended little-endian, COBS, 0x00.
+pub fn frame_of(body: &[u8]) -> Vec<u8> {
+    let mut raw = body.to_vec();
+    raw.extend_from_slice(&wire::CRC.checksum(body).to_le_bytes());
+    let mut out = vec![0u8; cobs::max_encoding_length(raw.len())];
+    let n = cobs::encode(&raw, &mut out);
+    out.truncate(n);
+    out.push(0);
+    out
+}
+
+/// The body of a frame on the wire (its delimiter included), if it opens.
+fn body_of(frame: &[u8]) -> Option<Vec<u8>> {
+    let mut buf = frame.strip_suffix(&[0])?.to_vec();
+    wire::framing::open(&mut buf).ok().map(<[u8]>::to_vec)
+}
+
+fn join(frames: impl IntoIterator<Item = Vec<u8>>) -> Vec<u8> {
+    frames.into_iter().flatten().collect()
+}
+
+/// Every test vector, in the order `docs/wire-vectors/README.md` lists them.
+pub fn all() -> Vec<Vector> {
+    let rice = || Drop::new(2000, 25, Encoding::Rice, 120);
+    let multi = || Drop::new(10_000, 64, Encoding::Rice, 400);
+    let mut out = vec![];
+    out.push(Vector {
+        name: "clean-rice",
+        about: "A clean capture at 2,000 sets/s, Rice-coded blocks of 25 sets: Description, Armed, Release, sample frames, Housekeeping, Disarmed (rules F1, S1, S11, S12).",
+        bytes: rice().stream(|b| b),
+    });
+    out.push(Vector {
+        name: "clean-raw",
+        about: "The same drop, 60 sets, raw blocks (§5.1).",
+        bytes: Drop::new(2000, 25, Encoding::Raw, 60).stream(|b| b),
+    });
+    out.push(Vector {
+        name: "multi-rate",
+        about: "10,000 sets/s: group 0 (gyros, nose accelerometers) at the set rate, group 1 (the ADXL375 at the cg) at 3,200 samples/s with its own index and TIME (the group sampling rule, S11, S12).",
+        bytes: multi().stream(|b| b),
+    });
+    out.push(Vector {
+        name: "replay",
+        about: "The multi-rate drop with the second sample frame of each group and the Release lost, then replays asked for by the ground, re-blocked from the requested start in blocks of 10 (group 0) and 7 (group 1); the replayed Release carries replay = 1 (S10, event de-duplication).",
+        bytes: {
+            let mut lost = vec![];
+            let mut d = multi();
+            let b = d.stream(|b| b);
+            let mut seen = [0usize; 2];
+            let mut kept = vec![];
+            for (f, k) in frames(&b) {
+                let drop = match &k {
+                    Kind::Samples(g, first, sets) => {
+                        let g = usize::from(*g).min(1);
+                        seen[g] += 1;
+                        let hit = seen[g] == 2;
+                        if hit {
+                            lost.push((g as u8, *first, *sets));
+                        }
+                        hit
+                    }
+                    Kind::Event(e) => e == "Release",
+                    _ => false,
+                };
+                if !drop {
+                    kept.push(f);
+                }
+            }
+            d.commands = lost
+                .iter()
+                .map(|&(group, from, sets)| {
+                    (
+                        u32::MAX,
+                        Command::Replay {
+                            group,
+                            // from the block's start minus 3 (the Release at set 10 comes
+                            // again with the first group's range)
+                            from: from.saturating_sub(3),
+                            count: u32::from(sets) + 3,
+                            max_sets: if group == 0 { 10 } else { 7 },
+                        },
+                    )
+                })
+                .collect();
+            d.stream(|_| join(kept.clone()))
+        },
+    });
+    out.push(Vector {
+        name: "restart",
+        about: "A drop, then the firmware restarts (sequence numbers from 0 again) and its first Description is lost; its sets are held until the Description it names arrives (answering a Describe): a restart without a Description (S6, S7, S8).",
+        bytes: {
+            let first = Drop::new(2000, 25, Encoding::Rice, 60).stream(|b| b);
+            let mut second = Drop::new(2000, 25, Encoding::Rice, 80);
+            second.seed = 8;
+            second.commands = vec![(u32::MAX, Command::Describe)];
+            let mut dropped = false;
+            let b = second.stream(|b| {
+                join(frames(&b).into_iter().filter_map(|(f, k)| {
+                    if k == Kind::Description && !dropped {
+                        dropped = true;
+                        return None;
+                    }
+                    Some(f)
+                }))
+            });
+            [first, b].concat()
+        },
+    });
+    out.push(Vector {
+        name: "lost-description",
+        about: "Every Description of the drop lost but the one sent at the end on a Describe command: every set is held until it comes, then put into units (S8).",
+        bytes: {
+            let mut d = rice();
+            d.commands = vec![(u32::MAX, Command::Describe)];
+            d.stream(|b| {
+                join(
+                    frames(&b)
+                        .into_iter()
+                        .filter(|(_, k)| *k != Kind::Description)
+                        .map(|(f, _)| f),
+                )
+            })
+        },
+    });
+    out.push(Vector {
+        name: "corrupt-pieces",
+        about: "The clean-rice capture with a bit flipped in a sample frame (rejected: crc), the delimiter between two frames lost (both recovered: the head, then the rest as a new piece), and 20 bytes of noise run into the front of a frame (the frame recovered as the tail) (S4).",
+        bytes: {
+            let mut fs: Vec<Vec<u8>> = frames(&rice().stream(|b| b))
+                .into_iter()
+                .map(|(f, _)| f)
+                .collect();
+            if let Some(f) = fs.get_mut(3) {
+                let mid = f.len() / 2;
+                if let Some(b) = f.get_mut(mid) {
+                    *b ^= 0x10;
+                    if *b == 0 {
+                        *b = 0x10;
+                    }
+                }
+            }
+            if let Some(f) = fs.get_mut(5)
+                && let Some(d) = f.last_mut()
+            {
+                *d = 0x55;
+            }
+            if let Some(f) = fs.get_mut(8) {
+                let noise: Vec<u8> = (1..=20u8).map(|i| i.wrapping_mul(37) | 1).collect();
+                f.splice(0..0, noise);
+            }
+            join(fs)
+        },
+    });
+    out.push(Vector {
+        name: "cut-tail",
+        about: "The clean-rice capture cut 7 bytes before its end, inside the Disarmed frame: the last piece is a trailing partial, the capture is not complete (S3, S12).",
+        bytes: {
+            let b = rice().stream(|b| b);
+            b[..b.len().saturating_sub(7)].to_vec()
+        },
+    });
+    out.push(Vector {
+        name: "leading-partial",
+        about: "The clean-rice capture begun 9 bytes into its first frame (the Description): the first piece is a leading partial, and the sets are held until the next Description, 20 ms after the release (S1, S8).",
+        bytes: rice().stream(|b| b).get(9..).unwrap_or_default().to_vec(),
+    });
+    out.push(Vector {
+        name: "unknown-type",
+        about: "The clean-rice capture with what a later version may send: a frame of type 9, an event of kind 20, and a sample frame with three bytes appended to its body — skipped and counted, skipped and counted, decoded with its extra bytes ignored (§3.5, §9).",
+        bytes: {
+            let fs = frames(&rice().stream(|b| b));
+            let mut out = vec![];
+            let mut extended = false;
+            for (i, (f, k)) in fs.into_iter().enumerate() {
+                match (&k, extended) {
+                    (Kind::Samples(..), false) => {
+                        extended = true;
+                        let mut body = body_of(&f).unwrap_or_default();
+                        body.extend_from_slice(&[0xAB, 0x00, 0xCD]);
+                        out.push(frame_of(&body));
+                    }
+                    _ => out.push(f),
+                }
+                if i == 2 {
+                    // version 2, seq 1000, time 5: frame type 9 with two bytes
+                    out.push(frame_of(&[0x02, 0xE8, 0x07, 0x05, 0x09, 0x11, 0x22]));
+                    // an event of kind 20 at sample 12, live, with a byte of its own
+                    out.push(frame_of(&[0x02, 0xE9, 0x07, 0x05, 0x02, 0x0C, 0x00, 0x14, 0x01]));
+                }
+            }
+            join(out)
+        },
+    });
+    out.push(Vector {
+        name: "future-version",
+        about: "The clean-raw capture with a frame of wire-format version 3 among its frames: refused by its version byte, counted (reason version), the rest decoded (§9).",
+        bytes: {
+            let mut fs: Vec<Vec<u8>> = frames(&Drop::new(2000, 25, Encoding::Raw, 60).stream(|b| b))
+                .into_iter()
+                .map(|(f, _)| f)
+                .collect();
+            fs.insert(3, frame_of(&[0x03, 0x10, 0x00, 0x00, 0x01, 0x02]));
+            join(fs)
+        },
+    });
+    out
+}
