@@ -10,12 +10,23 @@ pub const MAX_BLOCK: usize = 128;
 pub const TX_BYTES: usize = 8192;
 
 /// The self-description's period while armed, µs (at most; `Config::description_every_us`
-/// when that is shorter). A Description is about 430 bytes (nine channels), which survives a
-/// BER of 1e-4 about 70 % of the time: a drop of 0.26 s needs some six copies for one to get
-/// through all but 0.1 % of the time (arming, this period, the repeat after release, the one
-/// after disarming). Each copy costs 0.15 bit per nominal channel-sample of a 0.26 s,
-/// nine-channel, 10,000 sets/s drop.
-pub const DESCRIPTION_ARMED_EVERY_US: u64 = 60_000;
+/// when that is shorter).
+///
+/// The choice against its cost (`firmware/tests/telemetry.rs`, run 204 at 10,000 sets/s,
+/// nine channels, compressed, 0.258 s of drop): a Description is 449 bytes, 0.155 bit per
+/// nominal channel-sample a copy, and survives a BER of 1e-4 with 0.9999^(8·449) = 70 %.
+/// Some copy must get through all but 0.1 % of the time: six copies at least (0.30^6 =
+/// 0.07 %), seven to spare (0.02 %). Copies while armed and copies right after the drop
+/// protect alike against scattered bit errors, but the ones after the drop go while the link
+/// is idle, so the drop gets one at arming, the repeat 20 ms after the release (the burn-bolt
+/// arc) and this period's (for a long wait before the release, or a listener that starts
+/// late), and [`DESCRIPTIONS_AFTER_DISARM`] follow the Disarmed event.
+pub const DESCRIPTION_ARMED_EVERY_US: u64 = 250_000;
+
+/// Self-descriptions right after the Disarmed event, back to back (the link is idle then):
+/// with the one at arming and the one after the release, seven copies of a short drop's
+/// Description.
+pub const DESCRIPTIONS_AFTER_DISARM: u8 = 5;
 
 /// Bytes of the largest sample payload this build makes: [`MAX_BLOCK`] samples of
 /// [`MAX_CHANNELS`] channels, each channel verbatim with its header byte (the Rice worst

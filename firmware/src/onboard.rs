@@ -14,7 +14,7 @@
 //! A board with a timer interrupt uses the halves directly, as the QEMU and Feather builds do.
 use crate::config::Config;
 use crate::layout::Layout;
-use crate::packer::Packer;
+use crate::packer::{DescriptionSchedule, Packer};
 use crate::record::Record;
 use crate::sampler::Sampler;
 use crate::source::SampleSource;
@@ -94,6 +94,11 @@ impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Onboard<'r, S, C, R
     /// Main loop: pack, schedule and transmit. Never blocks.
     pub fn poll<W: Write<u8>>(&mut self, now_us: u64, link: &mut W) {
         self.packer.poll(now_us, &mut &mut self.sampler, link);
+    }
+
+    /// Change when self-descriptions go out (tests and link-budget studies).
+    pub fn set_description_schedule(&mut self, s: DescriptionSchedule) {
+        self.packer.set_description_schedule(s);
     }
 
     /// Bytes waiting for the link.

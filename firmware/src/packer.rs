@@ -8,7 +8,8 @@
 //! block's encoding. When the link falls behind, whole sample frames are dropped and counted
 //! (`unsent`), never half-sent; they stay in the record for a replay.
 use crate::config::{
-    Config, DESCRIPTION_ARMED_EVERY_US, FRAME_BYTES, MAX_BLOCK, MAX_BLOCK_PAYLOAD, TX_BYTES,
+    Config, DESCRIPTION_ARMED_EVERY_US, DESCRIPTIONS_AFTER_DISARM, FRAME_BYTES, MAX_BLOCK,
+    MAX_BLOCK_PAYLOAD, TX_BYTES,
 };
 use crate::groups::{Plan, Rate};
 use crate::layout::Layout;
@@ -57,6 +58,28 @@ struct Replay {
     missing: u64,
 }
 
+/// When self-descriptions go out besides at arming, on a Describe command and before a
+/// replay, and 20 ms after the release (the burn-bolt arc can wipe out what is on the link
+/// then): the defaults are [`DESCRIPTION_ARMED_EVERY_US`] and [`DESCRIPTIONS_AFTER_DISARM`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct DescriptionSchedule {
+    /// While armed, every this many µs at most (`Config::description_every_us` if shorter;
+    /// that while disarmed).
+    pub armed_every_us: u64,
+    /// Copies right after the Disarmed event, one a poll: the link is idle then, and a
+    /// decoder holds the drop's sets until one of them arrives.
+    pub after_disarm: u8,
+}
+
+impl Default for DescriptionSchedule {
+    fn default() -> Self {
+        DescriptionSchedule {
+            armed_every_us: DESCRIPTION_ARMED_EVERY_US,
+            after_disarm: DESCRIPTIONS_AFTER_DISARM,
+        }
+    }
+}
+
 /// The main-loop half for `C` channels.
 pub struct Packer<const C: usize> {
     layout: Layout,
@@ -79,6 +102,10 @@ pub struct Packer<const C: usize> {
     next_description_us: u64,
     /// an extra self-description after the release arc, µs
     describe_after_release_us: Option<u64>,
+    /// self-descriptions still to go after the Disarmed event, one a poll
+    describe_after_disarm: u8,
+    /// the self-description schedule
+    schedule: DescriptionSchedule,
     last_housekeeping_us: u64,
     now_us: u64,
     /// the sampler's unsent count at the last block taken
@@ -117,6 +144,8 @@ impl<const C: usize> Packer<C> {
             replays: Deque::new(),
             next_description_us: 0,
             describe_after_release_us: None,
+            describe_after_disarm: 0,
+            schedule: DescriptionSchedule::default(),
             last_housekeeping_us: 0,
             now_us: 0,
             sampler_unsent: 0,
@@ -134,6 +163,11 @@ impl<const C: usize> Packer<C> {
     /// The configuration in force (the rate as last seen from the sampler).
     pub fn config(&self) -> &Config {
         &self.cfg
+    }
+
+    /// Change when self-descriptions go out (tests and link-budget studies).
+    pub fn set_description_schedule(&mut self, s: DescriptionSchedule) {
+        self.schedule = s;
     }
 
     /// The sensor groups in force.
@@ -374,6 +408,9 @@ impl<const C: usize> Packer<C> {
         if matches!(e.kind, EventKind::Release) {
             self.released(t);
         }
+        if matches!(e.kind, EventKind::Disarmed) {
+            self.describe_after_disarm = self.schedule.after_disarm;
+        }
         if self.log.is_full() {
             self.log.pop_front();
         }
@@ -475,12 +512,33 @@ impl<const C: usize> Packer<C> {
         }
     }
 
+    /// Queue the self-description; false if it does not fit now.
+    fn queue_description(&mut self) -> bool {
+        let d = self.description();
+        match self.encode(self.now_us, Body::Description(d)) {
+            Some(len) => self.queue(len),
+            None => false,
+        }
+    }
+
+    /// Queue the events waiting, oldest first, while they fit.
+    fn queue_events(&mut self) {
+        while let Some(&TimedEvent { time_us, event }) = self.events.front() {
+            match self.encode(time_us, Body::Event(event)) {
+                Some(len) if self.queue(len) => {
+                    self.events.pop_front();
+                }
+                _ => break,
+            }
+        }
+    }
+
     /// The self-description's period now, µs.
     fn description_period(&self, armed: bool) -> u64 {
         if armed {
             self.cfg
                 .description_every_us
-                .min(DESCRIPTION_ARMED_EVERY_US)
+                .min(self.schedule.armed_every_us)
         } else {
             self.cfg.description_every_us
         }
@@ -500,17 +558,12 @@ impl<const C: usize> Packer<C> {
         let armed = lock.lock(|s| s.is_armed());
         // 1. The self-description: at arming, then every DESCRIPTION_ARMED_EVERY_US while
         //    armed and about every second while not, 20 ms after the release, on a Describe
-        //    and before a replay.
+        //    and before a replay (and after the Disarmed event: step 6).
         let after_release = self.describe_after_release_us.is_some_and(|t| now_us >= t);
-        if now_us >= self.next_description_us || after_release {
-            let d = self.description();
-            if let Some(len) = self.encode(now_us, Body::Description(d))
-                && self.queue(len)
-            {
-                self.next_description_us = now_us.saturating_add(self.description_period(armed));
-                if after_release {
-                    self.describe_after_release_us = None;
-                }
+        if (now_us >= self.next_description_us || after_release) && self.queue_description() {
+            self.next_description_us = now_us.saturating_add(self.description_period(armed));
+            if after_release {
+                self.describe_after_release_us = None;
             }
         }
         // 2. Housekeeping.
@@ -538,19 +591,20 @@ impl<const C: usize> Packer<C> {
             }
         }
         // 3. Events (kept until they fit: they are few and precious).
-        while let Some(&TimedEvent { time_us, event }) = self.events.front() {
-            match self.encode(time_us, Body::Event(event)) {
-                Some(len) if self.queue(len) => {
-                    self.events.pop_front();
-                }
-                _ => break,
-            }
-        }
+        self.queue_events();
         // 4. Live sample frames.
         self.pack_live(lock);
-        // 5. A replay, a block at a time, only while the queue has room for a whole block.
+        // 5. A replay, a block at a time, only while the queue has room for a whole block;
+        //    the events it re-sends, and its end, at once.
         self.poll_replay(lock);
-        // 6. The link.
+        self.queue_events();
+        // 6. Sampling over: the self-description's copies after the drop, back to back.
+        if !armed {
+            while self.describe_after_disarm > 0 && self.queue_description() {
+                self.describe_after_disarm -= 1;
+            }
+        }
+        // 7. The link.
         let sent = self.tx.drain(link);
         self.counters.bytes_sent = self.counters.bytes_sent.wrapping_add(sent as u32);
     }
@@ -562,6 +616,13 @@ impl<const C: usize> Packer<C> {
     {
         loop {
             if self.replay.is_none() {
+                if self.replays.is_empty() {
+                    break;
+                }
+                // a replay brings the self-description first, in case that was lost too
+                if !self.queue_description() {
+                    break;
+                }
                 let Some(req) = self.replays.pop_front() else {
                     break;
                 };
@@ -586,8 +647,6 @@ impl<const C: usize> Packer<C> {
                     end,
                     missing,
                 });
-                // a replay also brings the self-description, in case that was lost too
-                self.next_description_us = 0;
             }
             let Some(Replay {
                 req,
