@@ -4,10 +4,10 @@
 //!
 //! The work splits the way a board runs it, into two halves that share only the sampler:
 //! - [`Sampler`] (`sampler`), from the sample-timer interrupt: reads one sample set from the
-//!   [`SampleSource`], detects overruns, stores the set in the record and the current block.
+//!   [`SampleSource`], detects overruns, stores the set in the record, marks finished blocks.
 //!   Bounded work, no encoding, no I/O besides the sensor reads.
 //! - [`Packer`] (`packer`), from the main loop: encodes finished blocks into frames, queues
-//!   events, self-descriptions and replays, and drains the transmit queue into the link
+//!   events, self-descriptions and replays (a frame per sensor group), and drains the transmit queue into the link
 //!   without ever blocking. When the link falls behind, whole sample frames are dropped and
 //!   counted (`unsent`), never half-sent; they stay in the record for a replay.
 //!
@@ -58,9 +58,10 @@ impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Onboard<'r, S, C, R
         self.packer.counters(&self.sampler)
     }
 
-    /// Start sampling now: index 0, a fresh record, a self-description and an Armed event.
+    /// Start sampling now: index 0, a fresh record, a self-description and an Armed event
+    /// (armed already: the arming ends first, what it left packed).
     pub fn arm(&mut self, now_us: u64) {
-        self.sampler.arm(now_us);
+        self.packer.arm(now_us, &mut &mut self.sampler);
     }
 
     /// Stop sampling (the record is kept for replays); a Disarmed event tells the ground how

@@ -1,6 +1,12 @@
-//! The main-loop half of the sampling core: encodes the sampler's finished blocks into frames,
-//! schedules self-descriptions, events and replays, drains the transmit queue into the link
-//! without ever blocking, and carries out uplink commands.
+//! The main-loop half of the sampling core: encodes the sampler's finished blocks into sample
+//! frames of wire format v2 — a frame per sensor group (`groups`): group 0 a frame per base
+//! block, a slower group (the ADXL375 at 3,200 Hz) a frame per block of its own of at most
+//! 12.8 ms, both copied out of the record by the group sampling rule, each naming the
+//! self-description's identifier (computed once a rate change) — schedules
+//! self-descriptions (at arming, periodically, after the release, after the Disarmed event,
+//! on `Describe` and before a replay), events and re-blocked replays of a group, drains the
+//! transmit queue into the link without ever blocking, and carries out uplink commands
+//! (`SetRate` while armed disarms, sets the rate and arms again).
 //!
 //! The packer owns everything the interrupt never touches (encoder buffers, transmit queue,
 //! uplink receiver, replay state, event log). It reaches the [`Sampler`] only through a
@@ -258,10 +264,9 @@ impl<const C: usize> Packer<C> {
     {
         self.counters.commands = self.counters.commands.wrapping_add(1);
         match c {
-            // Armed already: the arming ends (what it left is packed) and a new one starts.
             Command::Arm => {
-                self.stop(lock);
-                lock.lock(|s| s.arm(s.now_us()));
+                let now = lock.lock(|s| s.now_us());
+                self.arm(now, lock);
             }
             Command::Disarm => lock.lock(|s| s.disarm()),
             // The rate is constant within an arming: armed, the firmware disarms (packing
@@ -294,6 +299,17 @@ impl<const C: usize> Packer<C> {
             }
             Command::Describe => self.next_description_us = 0,
         }
+    }
+
+    /// Start sampling at `now_us` (index 0, a fresh record, an Armed event). Armed already:
+    /// the arming ends first (Disarmed, and what it left is packed) and a new one starts.
+    pub fn arm<'r, S, L, const R: usize>(&mut self, now_us: u64, lock: &mut L)
+    where
+        S: SampleSource<C>,
+        L: Lock<'r, S, C, R>,
+    {
+        self.stop(lock);
+        lock.lock(|s| s.arm(now_us));
     }
 
     /// Disarm if armed, and pack what the arming left (its events, its last blocks of every
@@ -398,6 +414,7 @@ impl<const C: usize> Packer<C> {
             self.next_description_us = 0;
             self.frontier = 0;
             self.group_sent = [0; MAX_GROUPS];
+            self.describe_after_disarm = 0;
         }
         if let EventKind::RateChanged { hz } = e.kind
             && hz != self.cfg.sample_rate_hz

@@ -32,7 +32,7 @@
 //! is a few hundred nanoseconds, so the sample tick's jitter stays well under a microsecond
 //! per byte.
 //!
-//! Memory: the record, packer, sampler and queues fill 127 KB of the 128 KB SRAM; the stack
+//! Memory: the record, packer, sampler and queues fill 120.5 KB of the 128 KB SRAM; the stack
 //! is in CCM (`memory.x`), where an overflow faults instead of overwriting them.
 //!
 //! Time: TIM5 (32-bit) free-runs at 1 MHz as the `stm32f4xx-hal` RTIC 2 monotonic, extended to
@@ -258,7 +258,8 @@ mod app {
         let cfg = Config {
             model_id: "TANK600",
             sample_rate_hz: RATE_HZ,
-            block_len: 64,
+            // 12.8 ms at 10,000 sets/s, the longest a block may be: the fewest frame headers
+            block_len: 128,
             encoding: Encoding::Rice,
             description_every_us: 1_000_000,
             housekeeping_every_us: 1_000_000,
