@@ -99,3 +99,79 @@ pub struct Config {
     /// Housekeeping interval, µs.
     pub housekeeping_every_us: u64,
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::layout::{gyro_free_6, nose_9, standard_9};
+    use freedrop_shared::wire::{
+        Body, Description, DescriptionId, Frame, Group, SampleBlock, VERSION, encode_frame, samples,
+    };
+    use std::vec;
+    use std::vec::Vec;
+
+    #[test]
+    fn the_largest_frames_fit_the_frame_buffer() {
+        // MAX_BLOCK sets of 16 channels of full-scale noise, every field at its longest
+        let mut x = 99u32;
+        let counts: Vec<i16> = (0..MAX_BLOCK * MAX_CHANNELS)
+            .map(|_| {
+                x ^= x << 13;
+                x ^= x >> 17;
+                x ^= x << 5;
+                x as i16
+            })
+            .collect();
+        let mut payload = vec![0u8; MAX_BLOCK_PAYLOAD];
+        let n = samples::encode(&counts, MAX_CHANNELS, Encoding::Rice, &mut payload).unwrap();
+        assert_eq!(n, MAX_BLOCK_PAYLOAD, "the Rice worst case");
+        let mut frame = vec![0u8; FRAME_BYTES];
+        let f = Frame {
+            version: VERSION,
+            seq: u32::MAX,
+            time_us: u64::MAX,
+            body: Body::Samples(SampleBlock {
+                description: DescriptionId(u32::MAX),
+                group: u8::MAX,
+                first_sample: u32::MAX,
+                sets: MAX_BLOCK as u16,
+                channels: MAX_CHANNELS as u8,
+                encoding: Encoding::Other(u32::MAX),
+                saturated: u32::MAX,
+                unsent: u32::MAX,
+                replay: true,
+                data: &payload[..n],
+            }),
+        };
+        let len = encode_frame(&f, &mut frame).unwrap();
+        assert!(len <= FRAME_BYTES);
+        // a self-description of 16 channels with names of MAX_NAME bytes
+        let name: &'static str = "ABCDEFGHIJKLMNOPQRSTUVWXYZ012345";
+        assert_eq!(name.len(), MAX_NAME);
+        let mut channels = standard_9([1.0; 3]);
+        channels.extend(gyro_free_6(1.0, -1.0, 0.1));
+        channels.push(nose_9([1.0; 3])[0]).unwrap();
+        for c in channels.iter_mut() {
+            (c.name, c.part) = (name, name);
+        }
+        let d = Description {
+            firmware: crate::version::FIRMWARE,
+            model_id: name,
+            encoding: Encoding::Other(u32::MAX),
+            groups: (0..4)
+                .map(|_| Group {
+                    rate_hz: u32::MAX,
+                    block_len: u16::MAX,
+                })
+                .collect(),
+            channels,
+        };
+        let f = Frame {
+            version: VERSION,
+            seq: u32::MAX,
+            time_us: u64::MAX,
+            body: Body::Description(d),
+        };
+        assert!(encode_frame(&f, &mut frame).unwrap() <= FRAME_BYTES);
+    }
+}

@@ -494,6 +494,75 @@ fn replays_are_re_blocked_from_the_sample_asked_for_with_their_events_marked() {
 }
 
 #[test]
+fn a_replay_of_everything_starts_at_the_first_sample_still_recorded() {
+    // 6,000 sets at 10,000 sets/s: the record (5,120 sets) holds ticks 880..6000
+    let mut rec = record();
+    let mut t = Onboard::new(
+        Synthetic::new(11),
+        layout(),
+        config(10_000, 128, Encoding::Rice),
+        &mut rec,
+    );
+    let mut link = Link::unlimited();
+    run(&mut t, &mut link, 10_000, 6000, None);
+    let start = link.bytes().len();
+    for b in uplink(Command::Replay {
+        group: 1,
+        from: 0,
+        count: u32::MAX,
+        max_sets: 0,
+    }) {
+        t.receive(b);
+    }
+    drain(&mut t, &mut link, 1_000_000);
+    let r = decode(&link.bytes()[start..]);
+    let rate = Rate {
+        hz: 3200,
+        base: 10_000,
+    };
+    // the first group-1 sample at or after tick 880, and the blocks of 40 from it
+    let first = rate.samples_before(880) as u32;
+    assert_eq!(first, 282);
+    assert_eq!(r.blocks[0].first, first);
+    assert!(
+        r.blocks
+            .iter()
+            .all(|b| b.replay && b.group == 1 && b.sets <= 40)
+    );
+    let g1 = r.group(1);
+    assert_eq!(
+        g1.len() as u64,
+        rate.samples_before(6000) - u64::from(first)
+    );
+    check_values(&r, 11, 10_000);
+    assert!(r.kinds().contains(&EventKind::ReplayDone {
+        group: 1,
+        from: 0,
+        count: u32::MAX,
+        missing: first
+    }));
+    // a group the stream does not have: nothing, all missing
+    let start = link.bytes().len();
+    for b in uplink(Command::Replay {
+        group: 3,
+        from: 5,
+        count: 10,
+        max_sets: 0,
+    }) {
+        t.receive(b);
+    }
+    drain(&mut t, &mut link, 2_000_000);
+    let r = decode(&link.bytes()[start..]);
+    assert!(r.blocks.is_empty());
+    assert!(r.kinds().contains(&EventKind::ReplayDone {
+        group: 3,
+        from: 5,
+        count: 10,
+        missing: 10
+    }));
+}
+
+#[test]
 fn overruns_are_reported_and_blocks_stay_contiguous() {
     let mut rec = record();
     let mut t = Onboard::new(
