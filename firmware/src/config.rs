@@ -113,15 +113,14 @@ mod tests {
     #[test]
     fn the_largest_frames_fit_the_frame_buffer() {
         // MAX_BLOCK sets of 16 channels of full-scale noise, every field at its longest
-        let mut x = 99u32;
-        let counts: Vec<i16> = (0..MAX_BLOCK * MAX_CHANNELS)
-            .map(|_| {
-                x ^= x << 13;
-                x ^= x >> 17;
-                x ^= x << 5;
-                x as i16
-            })
-            .collect();
+        let mut x = 7u64;
+        let mut lcg = || {
+            x = x
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (x >> 48) as i16
+        };
+        let counts: Vec<i16> = (0..MAX_BLOCK * MAX_CHANNELS).map(|_| lcg()).collect();
         let mut payload = vec![0u8; MAX_BLOCK_PAYLOAD];
         let n = samples::encode(&counts, MAX_CHANNELS, Encoding::Rice, &mut payload).unwrap();
         assert_eq!(n, MAX_BLOCK_PAYLOAD, "the Rice worst case");

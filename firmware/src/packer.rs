@@ -17,7 +17,7 @@ use crate::config::{
     Config, DESCRIPTION_ARMED_EVERY_US, DESCRIPTIONS_AFTER_DISARM, FRAME_BYTES, MAX_BLOCK,
     MAX_BLOCK_PAYLOAD, TX_BYTES,
 };
-use crate::groups::{Plan, Rate};
+use crate::groups::Plan;
 use crate::layout::Layout;
 use crate::link::{TxQueue, Uplink};
 use crate::sampler::{GroupRun, Lock, Sampler, TimedEvent};
@@ -507,15 +507,9 @@ impl<const C: usize> Packer<C> {
                 if pending == 0 || (pending < block_len as u64 && !all) {
                     break;
                 }
-                let Some(gp) = self.plan.groups.get(g) else {
+                let Some((run, time_us)) = self.gather(lock, g as u8, from, end, block_len) else {
                     break;
                 };
-                let channels = &gp.channels;
-                let samples = &mut self.samples;
-                let (run, time_us) = lock.lock(|s| {
-                    let r = s.gather(rate, channels, from, end, block_len, samples);
-                    (r, s.due(r.first_tick))
-                });
                 if run.sets > 0 && !self.queue_block(time_us, g as u8, &run, false) {
                     self.counters.dropped_frames = self.counters.dropped_frames.wrapping_add(1);
                 }
@@ -527,6 +521,28 @@ impl<const C: usize> Packer<C> {
                 }
             }
         }
+    }
+
+    /// Up to `max` consecutive recorded samples of group `g` at the base ticks `from..end`
+    /// into the sample buffer ([`Sampler::gather`]), and the time of the first, µs.
+    fn gather<'r, S, L, const R: usize>(
+        &mut self,
+        lock: &mut L,
+        g: u8,
+        from: u32,
+        end: u32,
+        max: usize,
+    ) -> Option<(GroupRun, u64)>
+    where
+        S: SampleSource<C>,
+        L: Lock<'r, S, C, R>,
+    {
+        let gp = self.plan.group(g)?;
+        let (rate, channels, samples) = (gp.rate, &gp.channels, &mut self.samples);
+        Some(lock.lock(|s| {
+            let r = s.gather(rate, channels, from, end, max, samples);
+            (r, s.due(r.first_tick))
+        }))
     }
 
     /// Queue the self-description; false if it does not fit now.
@@ -679,7 +695,6 @@ impl<const C: usize> Packer<C> {
                 self.replay_done(req, start, missing);
                 continue;
             };
-            let rate: Rate = gp.rate;
             let recorded = lock.lock(|s| s.record().next_index());
             if next >= end.min(recorded) {
                 self.replay_done(req, start, missing);
@@ -696,12 +711,9 @@ impl<const C: usize> Packer<C> {
                 break;
             }
             // Up to `max` consecutive recorded samples from `next`.
-            let channels = &gp.channels;
-            let samples = &mut self.samples;
-            let (run, time) = lock.lock(|s| {
-                let r = s.gather(rate, channels, next, end, max, samples);
-                (r, s.due(r.first_tick))
-            });
+            let Some((run, time)) = self.gather(lock, req.group, next, end, max) else {
+                break;
+            };
             if run.sets > 0 && !self.queue_block(time, req.group, &run, true) {
                 break;
             }

@@ -190,8 +190,50 @@ fn check_values(d: &Decoded2, seed: u64, base: u32) {
 
 type Core<'r, S> = Onboard<'r, S, 9, 5120>;
 
+/// Command `c` to the core over its uplink.
+fn command<S: SampleSource<9>>(t: &mut Core<'_, S>, c: Command) {
+    uplink(c).into_iter().for_each(|b| t.receive(b));
+}
+
 fn record() -> Box<Record<9, 5120>> {
     Box::new(Record::new())
+}
+
+/// The core over [`Synthetic`] noise `seed`, at `rate` sets/s in base blocks of `block_len`.
+fn synthetic(
+    rec: &mut Record<9, 5120>,
+    seed: u64,
+    rate: u32,
+    block_len: u16,
+    enc: Encoding,
+) -> Core<'_, Synthetic> {
+    Onboard::new(
+        Synthetic::new(seed),
+        layout(),
+        config(rate, block_len, enc),
+        rec,
+    )
+}
+
+/// A replay of `(group, from, count, max_sets)` asked for at `at_us`: what it sends.
+fn replay<S: SampleSource<9>>(
+    t: &mut Core<'_, S>,
+    link: &mut Link,
+    (group, from, count, max_sets): (u8, u32, u32, u16),
+    at_us: u64,
+) -> Decoded2 {
+    let start = link.bytes().len();
+    command(
+        t,
+        Command::Replay {
+            group,
+            from,
+            count,
+            max_sets,
+        },
+    );
+    drain(t, link, at_us);
+    decode(&link.bytes()[start..])
 }
 
 /// `n` base sets at `rate`, release at set `release`, then disarmed and drained.
@@ -233,12 +275,7 @@ fn drain<S: SampleSource<9>>(t: &mut Core<'_, S>, link: &mut Link, from_us: u64)
 fn one_second_at_2000_per_second_count_for_count() {
     for enc in [Encoding::Raw, Encoding::Rice] {
         let mut rec = record();
-        let mut t = Onboard::new(
-            Synthetic::new(42),
-            layout(),
-            config(2000, 50, enc),
-            &mut rec,
-        );
+        let mut t = synthetic(&mut rec, 42, 2000, 50, enc);
         let mut link = Link::unlimited();
         run(&mut t, &mut link, 2000, 2000, Some(200));
         assert_eq!(t.counters().sampled, 2000);
@@ -272,12 +309,7 @@ fn one_second_at_2000_per_second_count_for_count() {
 #[test]
 fn at_10000_per_second_the_adxl375_goes_at_3200_in_its_own_group() {
     let mut rec = record();
-    let mut t = Onboard::new(
-        Synthetic::new(5),
-        layout(),
-        config(10_000, 128, Encoding::Rice),
-        &mut rec,
-    );
+    let mut t = synthetic(&mut rec, 5, 10_000, 128, Encoding::Rice);
     let mut link = Link::unlimited();
     run(&mut t, &mut link, 10_000, 1000, Some(300));
     let d = decode(link.bytes());
@@ -314,12 +346,7 @@ fn at_10000_per_second_the_adxl375_goes_at_3200_in_its_own_group() {
 fn a_throttled_link_drops_whole_frames_counted_exactly_and_replay_fills_them() {
     // 2,000 × 9 raw samples need 36 kB/s; give the link 12 bytes per 500 µs (24 kB/s).
     let mut rec = record();
-    let mut t = Onboard::new(
-        Synthetic::new(7),
-        layout(),
-        config(2000, 50, Encoding::Raw),
-        &mut rec,
-    );
+    let mut t = synthetic(&mut rec, 7, 2000, 50, Encoding::Raw);
     let mut link = Link::per_poll(12);
     t.arm(0);
     for i in 0..2000u64 {
@@ -356,14 +383,15 @@ fn a_throttled_link_drops_whole_frames_counted_exactly_and_replay_fills_them() {
     let start = link.bytes().len();
     link.unlimit();
     for &(from, count) in &ranges {
-        for b in uplink(Command::Replay {
-            group: 0,
-            from,
-            count,
-            max_sets: 0,
-        }) {
-            t.receive(b);
-        }
+        command(
+            &mut t,
+            Command::Replay {
+                group: 0,
+                from,
+                count,
+                max_sets: 0,
+            },
+        );
         for k in 0..50u64 {
             t.poll(2_000_000 + k * 500, &mut link);
         }
@@ -390,12 +418,7 @@ fn a_throttled_link_drops_whole_frames_counted_exactly_and_replay_fills_them() {
 #[test]
 fn replays_are_re_blocked_from_the_sample_asked_for_with_their_events_marked() {
     let mut rec = record();
-    let mut t = Onboard::new(
-        Synthetic::new(3),
-        layout(),
-        config(10_000, 64, Encoding::Rice),
-        &mut rec,
-    );
+    let mut t = synthetic(&mut rec, 3, 10_000, 64, Encoding::Rice);
     let mut link = Link::unlimited();
     run(&mut t, &mut link, 10_000, 2000, Some(50));
     let start = link.bytes().len();
@@ -406,14 +429,15 @@ fn replays_are_re_blocked_from_the_sample_asked_for_with_their_events_marked() {
         .unwrap();
     assert_eq!(release.sample, 51, "(released after tick 50)");
     // group 1 samples 7..107 (base ticks 22..335, the release at 51 among them), 16 a block
-    for b in uplink(Command::Replay {
-        group: 1,
-        from: 7,
-        count: 100,
-        max_sets: 16,
-    }) {
-        t.receive(b);
-    }
+    command(
+        &mut t,
+        Command::Replay {
+            group: 1,
+            from: 7,
+            count: 100,
+            max_sets: 16,
+        },
+    );
     drain(&mut t, &mut link, 1_000_000);
     let live = decode(&link.bytes()[..start]);
     let mut r = decode(link.bytes());
@@ -472,17 +496,7 @@ fn replays_are_re_blocked_from_the_sample_asked_for_with_their_events_marked() {
         })
     );
     // everything, in small blocks: group 0 from 0 with count u32::MAX, 5 sets a block
-    let start = link.bytes().len();
-    for b in uplink(Command::Replay {
-        group: 0,
-        from: 1990,
-        count: u32::MAX,
-        max_sets: 5,
-    }) {
-        t.receive(b);
-    }
-    drain(&mut t, &mut link, 2_000_000);
-    let r = decode(&link.bytes()[start..]);
+    let r = replay(&mut t, &mut link, (0, 1990, u32::MAX, 5), 2_000_000);
     assert_eq!(r.blocks.len(), 2);
     assert!(r.blocks.iter().all(|b| b.sets == 5 && b.replay));
     assert!(r.kinds().contains(&EventKind::ReplayDone {
@@ -497,25 +511,10 @@ fn replays_are_re_blocked_from_the_sample_asked_for_with_their_events_marked() {
 fn a_replay_of_everything_starts_at_the_first_sample_still_recorded() {
     // 6,000 sets at 10,000 sets/s: the record (5,120 sets) holds ticks 880..6000
     let mut rec = record();
-    let mut t = Onboard::new(
-        Synthetic::new(11),
-        layout(),
-        config(10_000, 128, Encoding::Rice),
-        &mut rec,
-    );
+    let mut t = synthetic(&mut rec, 11, 10_000, 128, Encoding::Rice);
     let mut link = Link::unlimited();
     run(&mut t, &mut link, 10_000, 6000, None);
-    let start = link.bytes().len();
-    for b in uplink(Command::Replay {
-        group: 1,
-        from: 0,
-        count: u32::MAX,
-        max_sets: 0,
-    }) {
-        t.receive(b);
-    }
-    drain(&mut t, &mut link, 1_000_000);
-    let r = decode(&link.bytes()[start..]);
+    let r = replay(&mut t, &mut link, (1, 0, u32::MAX, 0), 1_000_000);
     let rate = Rate {
         hz: 3200,
         base: 10_000,
@@ -542,17 +541,7 @@ fn a_replay_of_everything_starts_at_the_first_sample_still_recorded() {
         missing: first
     }));
     // a group the stream does not have: nothing, all missing
-    let start = link.bytes().len();
-    for b in uplink(Command::Replay {
-        group: 3,
-        from: 5,
-        count: 10,
-        max_sets: 0,
-    }) {
-        t.receive(b);
-    }
-    drain(&mut t, &mut link, 2_000_000);
-    let r = decode(&link.bytes()[start..]);
+    let r = replay(&mut t, &mut link, (3, 5, 10, 0), 2_000_000);
     assert!(r.blocks.is_empty());
     assert!(r.kinds().contains(&EventKind::ReplayDone {
         group: 3,
@@ -565,12 +554,7 @@ fn a_replay_of_everything_starts_at_the_first_sample_still_recorded() {
 #[test]
 fn overruns_are_reported_and_blocks_stay_contiguous() {
     let mut rec = record();
-    let mut t = Onboard::new(
-        Synthetic::new(1),
-        layout(),
-        config(10_000, 64, Encoding::Rice),
-        &mut rec,
-    );
+    let mut t = synthetic(&mut rec, 1, 10_000, 64, Encoding::Rice);
     let mut link = Link::unlimited();
     t.arm(0);
     for i in 0..300u64 {
@@ -605,12 +589,7 @@ fn overruns_are_reported_and_blocks_stay_contiguous() {
 #[test]
 fn commands_over_the_uplink() {
     let mut rec = record();
-    let mut t = Onboard::new(
-        Synthetic::new(1),
-        layout(),
-        config(2000, 50, Encoding::Rice),
-        &mut rec,
-    );
+    let mut t = synthetic(&mut rec, 1, 2000, 50, Encoding::Rice);
     let mut link = Link::unlimited();
     let send = |t: &mut Core<'_, Synthetic>, c: Command| {
         uplink(c).into_iter().for_each(|b| t.receive(b));
@@ -643,21 +622,14 @@ fn commands_over_the_uplink() {
 #[test]
 fn set_rate_while_armed_disarms_sets_the_rate_and_arms_again() {
     let mut rec = record();
-    let mut t = Onboard::new(
-        Synthetic::new(9),
-        layout(),
-        config(2000, 50, Encoding::Rice),
-        &mut rec,
-    );
+    let mut t = synthetic(&mut rec, 9, 2000, 50, Encoding::Rice);
     let mut link = Link::unlimited();
     t.arm(0);
     for i in 0..120u64 {
         t.tick(i * 500);
         t.poll(i * 500, &mut link);
     }
-    for b in uplink(Command::SetRate { hz: 10_000 }) {
-        t.receive(b);
-    }
+    command(&mut t, Command::SetRate { hz: 10_000 });
     assert!(t.is_armed(), "armed again");
     assert_eq!(t.config().sample_rate_hz, 10_000);
     assert_eq!(t.next_index(), 0, "a new arming: index 0");
