@@ -10,12 +10,23 @@ pub const MAX_BLOCK: usize = 128;
 pub const TX_BYTES: usize = 8192;
 
 /// The self-description's period while armed, µs (at most; `Config::description_every_us`
-/// when that is shorter). A Description is about 430 bytes (nine channels), which survives a
-/// BER of 1e-4 about 70 % of the time: a drop of 0.26 s needs some six copies for one to get
-/// through all but 0.1 % of the time (arming, this period, the repeat after release, the one
-/// after disarming). Each copy costs 0.15 bit per nominal channel-sample of a 0.26 s,
-/// nine-channel, 10,000 sets/s drop.
-pub const DESCRIPTION_ARMED_EVERY_US: u64 = 60_000;
+/// when that is shorter).
+///
+/// The choice against its cost (`firmware/tests/telemetry.rs`, run 204 at 10,000 sets/s,
+/// nine channels, compressed, 0.258 s of drop): a Description is 449 bytes, 0.155 bit per
+/// nominal channel-sample a copy, and survives a BER of 1e-4 with 0.9999^(8·449) = 70 %.
+/// Some copy must get through all but 0.1 % of the time: six copies at least (0.30^6 =
+/// 0.07 %), seven to spare (0.02 %). Copies while armed and copies right after the drop
+/// protect alike against scattered bit errors, but the ones after the drop go while the link
+/// is idle, so the drop gets one at arming, the repeat 20 ms after the release (the burn-bolt
+/// arc) and this period's (for a long wait before the release, or a listener that starts
+/// late), and [`DESCRIPTIONS_AFTER_DISARM`] follow the Disarmed event.
+pub const DESCRIPTION_ARMED_EVERY_US: u64 = 250_000;
+
+/// Self-descriptions right after the Disarmed event, back to back (the link is idle then):
+/// with the one at arming and the one after the release, seven copies of a short drop's
+/// Description.
+pub const DESCRIPTIONS_AFTER_DISARM: u8 = 5;
 
 /// Bytes of the largest sample payload this build makes: [`MAX_BLOCK`] samples of
 /// [`MAX_CHANNELS`] channels, each channel verbatim with its header byte (the Rice worst
@@ -87,4 +98,79 @@ pub struct Config {
     pub description_every_us: u64,
     /// Housekeeping interval, µs.
     pub housekeeping_every_us: u64,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::layout::{gyro_free_6, nose_9, standard_9};
+    use freedrop_shared::wire::{
+        Body, Description, DescriptionId, Frame, Group, SampleBlock, VERSION, encode_frame, samples,
+    };
+    use std::vec;
+    use std::vec::Vec;
+
+    #[test]
+    fn the_largest_frames_fit_the_frame_buffer() {
+        // MAX_BLOCK sets of 16 channels of full-scale noise, every field at its longest
+        let mut x = 7u64;
+        let mut lcg = || {
+            x = x
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (x >> 48) as i16
+        };
+        let counts: Vec<i16> = (0..MAX_BLOCK * MAX_CHANNELS).map(|_| lcg()).collect();
+        let mut payload = vec![0u8; MAX_BLOCK_PAYLOAD];
+        let n = samples::encode(&counts, MAX_CHANNELS, Encoding::Rice, &mut payload).unwrap();
+        assert_eq!(n, MAX_BLOCK_PAYLOAD, "the Rice worst case");
+        let mut frame = vec![0u8; FRAME_BYTES];
+        let f = Frame {
+            version: VERSION,
+            seq: u32::MAX,
+            time_us: u64::MAX,
+            body: Body::Samples(SampleBlock {
+                description: DescriptionId(u32::MAX),
+                group: u8::MAX,
+                first_sample: u32::MAX,
+                sets: MAX_BLOCK as u16,
+                channels: MAX_CHANNELS as u8,
+                encoding: Encoding::Other(u32::MAX),
+                saturated: u32::MAX,
+                unsent: u32::MAX,
+                replay: true,
+                data: &payload[..n],
+            }),
+        };
+        let len = encode_frame(&f, &mut frame).unwrap();
+        assert!(len <= FRAME_BYTES);
+        // a self-description of 16 channels with names of MAX_NAME bytes
+        let name: &'static str = "ABCDEFGHIJKLMNOPQRSTUVWXYZ012345";
+        assert_eq!(name.len(), MAX_NAME);
+        let mut channels = standard_9([1.0; 3]);
+        channels.extend(gyro_free_6(1.0, -1.0, 0.1));
+        channels.push(nose_9([1.0; 3])[0]).unwrap();
+        for c in channels.iter_mut() {
+            (c.name, c.part) = (name, name);
+        }
+        let d = Description {
+            firmware: crate::version::FIRMWARE,
+            model_id: name,
+            encoding: Encoding::Other(u32::MAX),
+            groups: (0..4)
+                .map(|_| Group {
+                    rate_hz: u32::MAX,
+                    block_len: u16::MAX,
+                })
+                .collect(),
+            channels,
+        };
+        let f = Frame {
+            version: VERSION,
+            seq: u32::MAX,
+            time_us: u64::MAX,
+            body: Body::Description(d),
+        };
+        assert!(encode_frame(&f, &mut frame).unwrap() <= FRAME_BYTES);
+    }
 }

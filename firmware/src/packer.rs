@@ -1,6 +1,12 @@
-//! The main-loop half of the sampling core: encodes the sampler's finished blocks into frames,
-//! schedules self-descriptions, events and replays, drains the transmit queue into the link
-//! without ever blocking, and carries out uplink commands.
+//! The main-loop half of the sampling core: encodes the sampler's finished blocks into sample
+//! frames of wire format v2 — a frame per sensor group (`groups`): group 0 a frame per base
+//! block, a slower group (the ADXL375 at 3,200 Hz) a frame per block of its own of at most
+//! 12.8 ms, both copied out of the record by the group sampling rule, each naming the
+//! self-description's identifier (computed once a rate change) — schedules
+//! self-descriptions (at arming, periodically, after the release, after the Disarmed event,
+//! on `Describe` and before a replay), events and re-blocked replays of a group, drains the
+//! transmit queue into the link without ever blocking, and carries out uplink commands
+//! (`SetRate` while armed disarms, sets the rate and arms again).
 //!
 //! The packer owns everything the interrupt never touches (encoder buffers, transmit queue,
 //! uplink receiver, replay state, event log). It reaches the [`Sampler`] only through a
@@ -8,9 +14,10 @@
 //! block's encoding. When the link falls behind, whole sample frames are dropped and counted
 //! (`unsent`), never half-sent; they stay in the record for a replay.
 use crate::config::{
-    Config, DESCRIPTION_ARMED_EVERY_US, FRAME_BYTES, MAX_BLOCK, MAX_BLOCK_PAYLOAD, TX_BYTES,
+    Config, DESCRIPTION_ARMED_EVERY_US, DESCRIPTIONS_AFTER_DISARM, FRAME_BYTES, MAX_BLOCK,
+    MAX_BLOCK_PAYLOAD, TX_BYTES,
 };
-use crate::groups::{Plan, Rate};
+use crate::groups::Plan;
 use crate::layout::Layout;
 use crate::link::{TxQueue, Uplink};
 use crate::sampler::{GroupRun, Lock, Sampler, TimedEvent};
@@ -57,6 +64,28 @@ struct Replay {
     missing: u64,
 }
 
+/// When self-descriptions go out besides at arming, on a Describe command and before a
+/// replay, and 20 ms after the release (the burn-bolt arc can wipe out what is on the link
+/// then): the defaults are [`DESCRIPTION_ARMED_EVERY_US`] and [`DESCRIPTIONS_AFTER_DISARM`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct DescriptionSchedule {
+    /// While armed, every this many µs at most (`Config::description_every_us` if shorter;
+    /// that while disarmed).
+    pub armed_every_us: u64,
+    /// Copies right after the Disarmed event, one a poll: the link is idle then, and a
+    /// decoder holds the drop's sets until one of them arrives.
+    pub after_disarm: u8,
+}
+
+impl Default for DescriptionSchedule {
+    fn default() -> Self {
+        DescriptionSchedule {
+            armed_every_us: DESCRIPTION_ARMED_EVERY_US,
+            after_disarm: DESCRIPTIONS_AFTER_DISARM,
+        }
+    }
+}
+
 /// The main-loop half for `C` channels.
 pub struct Packer<const C: usize> {
     layout: Layout,
@@ -79,6 +108,10 @@ pub struct Packer<const C: usize> {
     next_description_us: u64,
     /// an extra self-description after the release arc, µs
     describe_after_release_us: Option<u64>,
+    /// self-descriptions still to go after the Disarmed event, one a poll
+    describe_after_disarm: u8,
+    /// the self-description schedule
+    schedule: DescriptionSchedule,
     last_housekeeping_us: u64,
     now_us: u64,
     /// the sampler's unsent count at the last block taken
@@ -117,6 +150,8 @@ impl<const C: usize> Packer<C> {
             replays: Deque::new(),
             next_description_us: 0,
             describe_after_release_us: None,
+            describe_after_disarm: 0,
+            schedule: DescriptionSchedule::default(),
             last_housekeeping_us: 0,
             now_us: 0,
             sampler_unsent: 0,
@@ -134,6 +169,11 @@ impl<const C: usize> Packer<C> {
     /// The configuration in force (the rate as last seen from the sampler).
     pub fn config(&self) -> &Config {
         &self.cfg
+    }
+
+    /// Change when self-descriptions go out (tests and link-budget studies).
+    pub fn set_description_schedule(&mut self, s: DescriptionSchedule) {
+        self.schedule = s;
     }
 
     /// The sensor groups in force.
@@ -224,10 +264,9 @@ impl<const C: usize> Packer<C> {
     {
         self.counters.commands = self.counters.commands.wrapping_add(1);
         match c {
-            // Armed already: the arming ends (what it left is packed) and a new one starts.
             Command::Arm => {
-                self.stop(lock);
-                lock.lock(|s| s.arm(s.now_us()));
+                let now = lock.lock(|s| s.now_us());
+                self.arm(now, lock);
             }
             Command::Disarm => lock.lock(|s| s.disarm()),
             // The rate is constant within an arming: armed, the firmware disarms (packing
@@ -260,6 +299,17 @@ impl<const C: usize> Packer<C> {
             }
             Command::Describe => self.next_description_us = 0,
         }
+    }
+
+    /// Start sampling at `now_us` (index 0, a fresh record, an Armed event). Armed already:
+    /// the arming ends first (Disarmed, and what it left is packed) and a new one starts.
+    pub fn arm<'r, S, L, const R: usize>(&mut self, now_us: u64, lock: &mut L)
+    where
+        S: SampleSource<C>,
+        L: Lock<'r, S, C, R>,
+    {
+        self.stop(lock);
+        lock.lock(|s| s.arm(now_us));
     }
 
     /// Disarm if armed, and pack what the arming left (its events, its last blocks of every
@@ -364,6 +414,7 @@ impl<const C: usize> Packer<C> {
             self.next_description_us = 0;
             self.frontier = 0;
             self.group_sent = [0; MAX_GROUPS];
+            self.describe_after_disarm = 0;
         }
         if let EventKind::RateChanged { hz } = e.kind
             && hz != self.cfg.sample_rate_hz
@@ -373,6 +424,9 @@ impl<const C: usize> Packer<C> {
         }
         if matches!(e.kind, EventKind::Release) {
             self.released(t);
+        }
+        if matches!(e.kind, EventKind::Disarmed) {
+            self.describe_after_disarm = self.schedule.after_disarm;
         }
         if self.log.is_full() {
             self.log.pop_front();
@@ -453,15 +507,9 @@ impl<const C: usize> Packer<C> {
                 if pending == 0 || (pending < block_len as u64 && !all) {
                     break;
                 }
-                let Some(gp) = self.plan.groups.get(g) else {
+                let Some((run, time_us)) = self.gather(lock, g as u8, from, end, block_len) else {
                     break;
                 };
-                let channels = &gp.channels;
-                let samples = &mut self.samples;
-                let (run, time_us) = lock.lock(|s| {
-                    let r = s.gather(rate, channels, from, end, block_len, samples);
-                    (r, s.due(r.first_tick))
-                });
                 if run.sets > 0 && !self.queue_block(time_us, g as u8, &run, false) {
                     self.counters.dropped_frames = self.counters.dropped_frames.wrapping_add(1);
                 }
@@ -475,12 +523,55 @@ impl<const C: usize> Packer<C> {
         }
     }
 
+    /// Up to `max` consecutive recorded samples of group `g` at the base ticks `from..end`
+    /// into the sample buffer ([`Sampler::gather`]), and the time of the first, µs.
+    fn gather<'r, S, L, const R: usize>(
+        &mut self,
+        lock: &mut L,
+        g: u8,
+        from: u32,
+        end: u32,
+        max: usize,
+    ) -> Option<(GroupRun, u64)>
+    where
+        S: SampleSource<C>,
+        L: Lock<'r, S, C, R>,
+    {
+        let gp = self.plan.group(g)?;
+        let (rate, channels, samples) = (gp.rate, &gp.channels, &mut self.samples);
+        Some(lock.lock(|s| {
+            let r = s.gather(rate, channels, from, end, max, samples);
+            (r, s.due(r.first_tick))
+        }))
+    }
+
+    /// Queue the self-description; false if it does not fit now.
+    fn queue_description(&mut self) -> bool {
+        let d = self.description();
+        match self.encode(self.now_us, Body::Description(d)) {
+            Some(len) => self.queue(len),
+            None => false,
+        }
+    }
+
+    /// Queue the events waiting, oldest first, while they fit.
+    fn queue_events(&mut self) {
+        while let Some(&TimedEvent { time_us, event }) = self.events.front() {
+            match self.encode(time_us, Body::Event(event)) {
+                Some(len) if self.queue(len) => {
+                    self.events.pop_front();
+                }
+                _ => break,
+            }
+        }
+    }
+
     /// The self-description's period now, µs.
     fn description_period(&self, armed: bool) -> u64 {
         if armed {
             self.cfg
                 .description_every_us
-                .min(DESCRIPTION_ARMED_EVERY_US)
+                .min(self.schedule.armed_every_us)
         } else {
             self.cfg.description_every_us
         }
@@ -500,17 +591,12 @@ impl<const C: usize> Packer<C> {
         let armed = lock.lock(|s| s.is_armed());
         // 1. The self-description: at arming, then every DESCRIPTION_ARMED_EVERY_US while
         //    armed and about every second while not, 20 ms after the release, on a Describe
-        //    and before a replay.
+        //    and before a replay (and after the Disarmed event: step 6).
         let after_release = self.describe_after_release_us.is_some_and(|t| now_us >= t);
-        if now_us >= self.next_description_us || after_release {
-            let d = self.description();
-            if let Some(len) = self.encode(now_us, Body::Description(d))
-                && self.queue(len)
-            {
-                self.next_description_us = now_us.saturating_add(self.description_period(armed));
-                if after_release {
-                    self.describe_after_release_us = None;
-                }
+        if (now_us >= self.next_description_us || after_release) && self.queue_description() {
+            self.next_description_us = now_us.saturating_add(self.description_period(armed));
+            if after_release {
+                self.describe_after_release_us = None;
             }
         }
         // 2. Housekeeping.
@@ -538,19 +624,20 @@ impl<const C: usize> Packer<C> {
             }
         }
         // 3. Events (kept until they fit: they are few and precious).
-        while let Some(&TimedEvent { time_us, event }) = self.events.front() {
-            match self.encode(time_us, Body::Event(event)) {
-                Some(len) if self.queue(len) => {
-                    self.events.pop_front();
-                }
-                _ => break,
-            }
-        }
+        self.queue_events();
         // 4. Live sample frames.
         self.pack_live(lock);
-        // 5. A replay, a block at a time, only while the queue has room for a whole block.
+        // 5. A replay, a block at a time, only while the queue has room for a whole block;
+        //    the events it re-sends, and its end, at once.
         self.poll_replay(lock);
-        // 6. The link.
+        self.queue_events();
+        // 6. Sampling over: the self-description's copies after the drop, back to back.
+        if !armed {
+            while self.describe_after_disarm > 0 && self.queue_description() {
+                self.describe_after_disarm -= 1;
+            }
+        }
+        // 7. The link.
         let sent = self.tx.drain(link);
         self.counters.bytes_sent = self.counters.bytes_sent.wrapping_add(sent as u32);
     }
@@ -562,6 +649,13 @@ impl<const C: usize> Packer<C> {
     {
         loop {
             if self.replay.is_none() {
+                if self.replays.is_empty() {
+                    break;
+                }
+                // a replay brings the self-description first, in case that was lost too
+                if !self.queue_description() {
+                    break;
+                }
                 let Some(req) = self.replays.pop_front() else {
                     break;
                 };
@@ -586,8 +680,6 @@ impl<const C: usize> Packer<C> {
                     end,
                     missing,
                 });
-                // a replay also brings the self-description, in case that was lost too
-                self.next_description_us = 0;
             }
             let Some(Replay {
                 req,
@@ -603,7 +695,6 @@ impl<const C: usize> Packer<C> {
                 self.replay_done(req, start, missing);
                 continue;
             };
-            let rate: Rate = gp.rate;
             let recorded = lock.lock(|s| s.record().next_index());
             if next >= end.min(recorded) {
                 self.replay_done(req, start, missing);
@@ -620,12 +711,9 @@ impl<const C: usize> Packer<C> {
                 break;
             }
             // Up to `max` consecutive recorded samples from `next`.
-            let channels = &gp.channels;
-            let samples = &mut self.samples;
-            let (run, time) = lock.lock(|s| {
-                let r = s.gather(rate, channels, next, end, max, samples);
-                (r, s.due(r.first_tick))
-            });
+            let Some((run, time)) = self.gather(lock, req.group, next, end, max) else {
+                break;
+            };
             if run.sets > 0 && !self.queue_block(time, req.group, &run, true) {
                 break;
             }
