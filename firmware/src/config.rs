@@ -13,20 +13,19 @@ pub const TX_BYTES: usize = 8192;
 /// when that is shorter).
 ///
 /// The choice against its cost (`firmware/tests/telemetry.rs`, run 204 at 10,000 sets/s,
-/// nine channels, compressed, 0.258 s of drop): a Description is 449 bytes, 0.155 bit per
-/// nominal channel-sample a copy, and survives a BER of 1e-4 with 0.9999^(8·449) = 70 %.
-/// Some copy must get through all but 0.1 % of the time: six copies at least (0.30^6 =
-/// 0.07 %), seven to spare (0.02 %). Copies while armed and copies right after the drop
-/// protect alike against scattered bit errors, but the ones after the drop go while the link
-/// is idle, so the drop gets one at arming, the repeat 20 ms after the release (the burn-bolt
-/// arc) and this period's (for a long wait before the release, or a listener that starts
-/// late), and [`DESCRIPTIONS_AFTER_DISARM`] follow the Disarmed event.
-pub const DESCRIPTION_ARMED_EVERY_US: u64 = 250_000;
+/// nine channels, compressed, blocks of 128, 0.258 s of drop): a Description is 449 bytes,
+/// 0.155 bit per nominal channel-sample a copy while the samples stream, and survives a BER of
+/// 1e-4 with 0.9999^(8·449) = 70 %. A decoder holds the sets that name it until one copy
+/// arrives (docs/wire-format.md S8), so a copy right after the drop serves the whole drop as
+/// well as one before it — and costs the samples nothing, the link being idle then. So while
+/// armed a copy goes at arming and then every 500 ms (for a long wait before the release, or a
+/// listener that starts late: 0.07 bit steady), and [`DESCRIPTIONS_AFTER_DISARM`] follow the
+/// Disarmed event: eight copies of a short drop's Description, all lost at BER 1e-4 with
+/// 0.30^8 = 0.007 % — while the drop's own stream stays within 5.5 bits.
+pub const DESCRIPTION_ARMED_EVERY_US: u64 = 500_000;
 
-/// Self-descriptions right after the Disarmed event, back to back (the link is idle then):
-/// with the one at arming and the one after the release, seven copies of a short drop's
-/// Description.
-pub const DESCRIPTIONS_AFTER_DISARM: u8 = 5;
+/// Self-descriptions right after the Disarmed event, back to back (the link is idle then).
+pub const DESCRIPTIONS_AFTER_DISARM: u8 = 7;
 
 /// Bytes of the largest sample payload this build makes: [`MAX_BLOCK`] samples of
 /// [`MAX_CHANNELS`] channels, each channel verbatim with its header byte (the Rice worst

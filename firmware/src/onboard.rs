@@ -70,9 +70,7 @@ impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Onboard<'r, S, C, R
         self.sampler.disarm();
     }
 
-    /// The store released (burn-bolt or breakwire input): the t = 0 marker. The burn-bolt arc
-    /// can wipe out what is on the link at that moment, so the self-description goes again
-    /// 20 ms later.
+    /// The store released (burn-bolt or breakwire input): the t = 0 marker.
     pub fn release(&mut self, now_us: u64) {
         self.sampler.release(now_us);
     }

@@ -65,8 +65,7 @@ struct Replay {
 }
 
 /// When self-descriptions go out besides at arming, on a Describe command and before a
-/// replay, and 20 ms after the release (the burn-bolt arc can wipe out what is on the link
-/// then): the defaults are [`DESCRIPTION_ARMED_EVERY_US`] and [`DESCRIPTIONS_AFTER_DISARM`].
+/// replay: the defaults are [`DESCRIPTION_ARMED_EVERY_US`] and [`DESCRIPTIONS_AFTER_DISARM`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct DescriptionSchedule {
     /// While armed, every this many µs at most (`Config::description_every_us` if shorter;
@@ -106,8 +105,6 @@ pub struct Packer<const C: usize> {
     replays: Deque<ReplayRequest, 32>,
     /// when the next self-description is due, µs
     next_description_us: u64,
-    /// an extra self-description after the release arc, µs
-    describe_after_release_us: Option<u64>,
     /// self-descriptions still to go after the Disarmed event, one a poll
     describe_after_disarm: u8,
     /// the self-description schedule
@@ -149,7 +146,6 @@ impl<const C: usize> Packer<C> {
             replay: None,
             replays: Deque::new(),
             next_description_us: 0,
-            describe_after_release_us: None,
             describe_after_disarm: 0,
             schedule: DescriptionSchedule::default(),
             last_housekeeping_us: 0,
@@ -331,12 +327,6 @@ impl<const C: usize> Packer<C> {
         was_armed
     }
 
-    /// The store released: the self-description goes again 20 ms later, as the burn-bolt arc
-    /// can wipe out what is on the link at that moment. (The sampler logs the event.)
-    pub fn released(&mut self, now_us: u64) {
-        self.describe_after_release_us = Some(now_us.saturating_add(20_000));
-    }
-
     fn next_seq(&mut self) -> u32 {
         let s = self.seq;
         self.seq = self.seq.wrapping_add(1);
@@ -421,9 +411,6 @@ impl<const C: usize> Packer<C> {
         {
             // (the sampler's rate set directly, not by a command)
             self.set_rate(hz);
-        }
-        if matches!(e.kind, EventKind::Release) {
-            self.released(t);
         }
         if matches!(e.kind, EventKind::Disarmed) {
             self.describe_after_disarm = self.schedule.after_disarm;
@@ -590,14 +577,10 @@ impl<const C: usize> Packer<C> {
         self.take_events(lock);
         let armed = lock.lock(|s| s.is_armed());
         // 1. The self-description: at arming, then every DESCRIPTION_ARMED_EVERY_US while
-        //    armed and about every second while not, 20 ms after the release, on a Describe
-        //    and before a replay (and after the Disarmed event: step 6).
-        let after_release = self.describe_after_release_us.is_some_and(|t| now_us >= t);
-        if (now_us >= self.next_description_us || after_release) && self.queue_description() {
+        //    armed and about every second while not, on a Describe and before a replay (and
+        //    after the Disarmed event: step 6).
+        if now_us >= self.next_description_us && self.queue_description() {
             self.next_description_us = now_us.saturating_add(self.description_period(armed));
-            if after_release {
-                self.describe_after_release_us = None;
-            }
         }
         // 2. Housekeeping.
         if armed

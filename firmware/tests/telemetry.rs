@@ -853,9 +853,15 @@ fn run_204_at_10000_sets_per_second_bits_per_nominal_channel_sample() {
                 sampling as f64 * 8.0 / nominal
             );
             if sch.is_none() {
-                // the default: some copy survives BER 1e-4 all but 0.1 % of the time
+                // the default: some copy survives BER 1e-4 all but 0.1 % of the time …
                 assert!(lost_all < 0.001, "{lost_all}");
                 assert!(copies >= 6);
+                // … and the drop's stream, arming to Disarmed, is within issue #14's 5.5 bits
+                // per nominal channel-sample at blocks of 128 (12.8 ms)
+                if block_len == 128 {
+                    let live = sampling as f64 * 8.0 / nominal;
+                    assert!(live <= 5.5, "{live} bits");
+                }
             }
         }
     }

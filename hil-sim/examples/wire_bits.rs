@@ -90,18 +90,22 @@ fn main() {
         let mut streams: BTreeMap<(u8, usize), Vec<i16>> = BTreeMap::new();
         let mut rates: BTreeMap<u8, u32> = BTreeMap::new();
         let mut longest_ms = 0.0f64;
+        let (mut payload, mut frames, mut descriptions) = (0usize, 0usize, 0usize);
         for piece in bytes.split(|&b| b == 0) {
+            frames += 1;
             let mut buf = piece.to_vec();
             let Ok(Decoded::Frame { frame, .. }) = wire::decode_frame(&mut buf) else {
                 continue;
             };
             match frame.body {
                 Body::Description(d) => {
+                    descriptions += piece.len() + 1;
                     for (g, grp) in d.groups.iter().enumerate() {
                         rates.insert(g as u8, grp.rate_hz);
                     }
                 }
                 Body::Samples(b) if !b.replay => {
+                    payload += b.data.len();
                     let c = usize::from(b.channels);
                     let mut out = vec![0i16; usize::from(b.sets) * c];
                     b.decode(&mut out)
@@ -142,5 +146,14 @@ fn main() {
             )),
             entropy / nominal
         );
+        if std::env::var_os("WIRE_BITS_DETAIL").is_some() {
+            println!(
+                "     payload {:.2} bits, descriptions {:.2}, the rest of {} frames {:.2}",
+                payload as f64 * 8.0 / nominal,
+                descriptions as f64 * 8.0 / nominal,
+                frames,
+                (bytes.len() - payload - descriptions) as f64 * 8.0 / nominal
+            );
+        }
     }
 }
