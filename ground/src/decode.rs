@@ -1,13 +1,26 @@
-//! `freedrop decode`: a capture (file, stdin or TCP) into engineering units —
-//! `telemetry.csv` (one file per segment: TIME, SAMPLE, a column per channel named by the
+//! `freedrop decode`: a capture (file, stdin or TCP), read in chunks through the deframer and
+//! the assembly in bounded memory, into engineering units — per segment `telemetry.csv` /
+//! `telemetry-N.csv` for the base group (group 0) and `telemetry.gG.csv` /
+//! `telemetry-N.gG.csv` for a group G ≥ 1 (TIME, SAMPLE, a column per channel named by the
 //! stream, a saturation flag per channel), `events.csv` and `link.json`.
-use crate::assemble::Assembly;
-use crate::deframe::{BAD_DESCRIPTION, Deframer};
+//!
+//! TIME (S11): group g's sample k is at k/rg − R/r0 s, R the base index of the epoch's first
+//! Release (group 0: (k − R)/r0); with no Release, k/rg from arming. Never from the firmware
+//! clock — except for version-1 captures, which keep the version-1 decoder's rule so that
+//! they decode to the same files as before.
+use crate::assemble::{Assembly, Dropped, GroupData, Loss, SampleGap, Segment};
+use crate::deframe::{
+    BAD_DESCRIPTION, ChannelInfo, Content, Deframer, DescriptionInfo, Item, UnknownCounts,
+};
 use crate::format::sig;
 use freedrop_shared::wire::EventKind;
 use serde::Serialize;
-use std::io::Read;
+use std::collections::BTreeMap;
+use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
+
+/// Bytes read from the source at a time.
+pub const CHUNK: usize = 64 * 1024;
 
 /// Errors decoding.
 #[derive(Debug, thiserror::Error)]
@@ -18,6 +31,16 @@ pub enum DecodeError {
     Read {
         /// Source.
         source_name: String,
+        /// Why.
+        error: std::io::Error,
+    },
+    /// Reading the source failed part way.
+    #[error("cannot read {source_name} at byte offset {offset}: {error}")]
+    ReadAt {
+        /// Source.
+        source_name: String,
+        /// Bytes read before the failure.
+        offset: u64,
         /// Why.
         error: std::io::Error,
     },
@@ -45,13 +68,19 @@ pub enum DecodeError {
     /// Sample sets arrived but no Description for them (it was lost): none could be put into
     /// units.
     #[error(
-        "{source_name}: nothing decoded — {sets} sample sets arrived without a self-description (it was lost before them), so none can be put into units"
+        "{source_name}: nothing decoded — {sets} sample sets arrived without a self-description (it was lost; `--descriptions OTHER.bin` can supply it from another capture of the same layout), so none can be put into units"
     )]
     Undescribed {
         /// Source.
         source_name: String,
         /// Sets that arrived undescribed.
         sets: u64,
+    },
+    /// A `--descriptions` capture holds no usable Description.
+    #[error("{path}: no usable version-2 self-description in it (--descriptions)")]
+    NoDescriptions {
+        /// The file.
+        path: String,
     },
     /// Writing outputs failed.
     #[error("cannot write {path}: {error}")]
@@ -63,36 +92,152 @@ pub enum DecodeError {
     },
 }
 
+impl DecodeError {
+    /// Whether the error is the user's input (exit 2) rather than anything else (exit 1).
+    pub fn is_input(&self) -> bool {
+        !matches!(self, DecodeError::Write { .. })
+    }
+}
+
+/// Feed items into an assembly.
+fn assemble(a: &mut Assembly, items: &[Item]) {
+    for it in items {
+        a.push_item(it);
+    }
+}
+
 /// Decode a whole byte stream.
 pub fn decode_bytes(bytes: &[u8]) -> (Deframer, Assembly) {
     let mut d = Deframer::new();
     let mut a = Assembly::new();
-    let mut items = d.push(bytes);
-    items.extend(d.finish());
-    for it in &items {
-        a.push_item(it);
+    for chunk in bytes.chunks(CHUNK) {
+        assemble(&mut a, &d.push(chunk));
     }
+    assemble(&mut a, &d.finish());
     (d, a)
 }
 
-/// Read a SOURCE: a file path, `-` for stdin, or `tcp://HOST:PORT` (read until the peer
+/// Decode a stream read in chunks of [`CHUNK`] bytes, with Descriptions preloaded: memory
+/// stays bounded whatever the source's length (the assembly's limits,
+/// [`crate::assemble::MAX_STORED_VALUES`] and the others). A read error ends the stream: it is
+/// returned with what was decoded up to it.
+pub fn decode_reader(
+    mut r: impl Read,
+    preload: &[DescriptionInfo],
+) -> (Deframer, Assembly, Option<std::io::Error>) {
+    let mut d = Deframer::new();
+    let mut a = Assembly::new();
+    for p in preload {
+        a.preload(p.clone());
+    }
+    let mut buf = vec![0u8; CHUNK];
+    let mut error = None;
+    loop {
+        match r.read(&mut buf) {
+            Ok(0) => break,
+            Ok(n) => assemble(&mut a, &d.push(buf.get(..n).unwrap_or(&[]))),
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+            Err(e) => {
+                error = Some(e);
+                break;
+            }
+        }
+    }
+    assemble(&mut a, &d.finish());
+    (d, a, error)
+}
+
+/// Open a SOURCE: a file path, `-` for stdin, or `tcp://HOST:PORT` (read until the peer
 /// closes).
-pub fn read_source(source: &str) -> Result<Vec<u8>, DecodeError> {
+pub fn open_source(source: &str) -> Result<Box<dyn Read>, DecodeError> {
     let err = |error| DecodeError::Read {
         source_name: source.to_string(),
         error,
     };
-    let mut buf = vec![];
     if source == "-" {
-        std::io::stdin().read_to_end(&mut buf).map_err(err)?;
+        Ok(Box::new(std::io::stdin().lock()))
     } else if let Some(addr) = source.strip_prefix("tcp://") {
-        let mut s = std::net::TcpStream::connect(addr).map_err(err)?;
+        let s = std::net::TcpStream::connect(addr).map_err(err)?;
         s.set_nodelay(true).map_err(err)?;
-        s.read_to_end(&mut buf).map_err(err)?;
+        Ok(Box::new(s))
     } else {
-        buf = std::fs::read(source).map_err(err)?;
+        let f = std::fs::File::open(source).map_err(err)?;
+        if f.metadata().map_err(err)?.is_dir() {
+            return Err(err(std::io::Error::other("is a directory")));
+        }
+        Ok(Box::new(f))
     }
+}
+
+/// Read a whole SOURCE into memory (a file path, `-` or `tcp://HOST:PORT`).
+pub fn read_source(source: &str) -> Result<Vec<u8>, DecodeError> {
+    let mut buf = vec![];
+    open_source(source)?
+        .read_to_end(&mut buf)
+        .map_err(|error| DecodeError::Read {
+            source_name: source.to_string(),
+            error,
+        })?;
     Ok(buf)
+}
+
+/// The usable version-2 Descriptions of a capture (`--descriptions FILE`), read in chunks.
+pub fn load_descriptions(path: &str) -> Result<Vec<DescriptionInfo>, DecodeError> {
+    let r = open_source(path)?;
+    let mut d = Deframer::new();
+    let mut out: Vec<DescriptionInfo> = vec![];
+    let mut take = |items: Vec<Item>| {
+        for it in items {
+            if let Item::Good(g) = it
+                && let Content::Description(desc) = g.content
+                && desc.version != 1
+                && !out.iter().any(|o| o.id == desc.id)
+            {
+                out.push(desc);
+            }
+        }
+    };
+    let mut r = r;
+    let mut buf = vec![0u8; CHUNK];
+    loop {
+        match r.read(&mut buf) {
+            Ok(0) => break,
+            Ok(n) => take(d.push(buf.get(..n).unwrap_or(&[]))),
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+            Err(error) => {
+                return Err(DecodeError::ReadAt {
+                    source_name: path.to_string(),
+                    offset: d.stats.bytes,
+                    error,
+                });
+            }
+        }
+    }
+    take(d.finish());
+    if out.is_empty() {
+        return Err(DecodeError::NoDescriptions { path: path.into() });
+    }
+    Ok(out)
+}
+
+/// One group's entry in link.json.
+#[derive(Serialize)]
+struct GroupSummary {
+    group: u8,
+    rate_hz: u32,
+    block_len: u16,
+    file: String,
+    channels: Vec<String>,
+    sets: usize,
+    first_sample: Option<u64>,
+    last_sample: Option<u64>,
+    sample_gaps: Vec<GapSummary>,
+    sets_missing: u64,
+    /// Samples the group took, from the epoch's Disarmed event (None: not received).
+    sets_expected: Option<u64>,
+    duplicates_merged: u64,
+    duplicate_conflicts: u64,
+    replayed_sets: u64,
 }
 
 /// One segment's entry in link.json.
@@ -116,7 +261,12 @@ struct SegmentSummary {
     time_origin: String,
     /// The self-description's channel table: part, kind, axis, location (ft from the cg,
     /// body axes), range and calibration of each column.
-    channel_table: Vec<crate::deframe::ChannelInfo>,
+    channel_table: Vec<ChannelInfo>,
+    description_id: String,
+    wire_version: u8,
+    /// Base sets the firmware took in the epoch (its Disarmed event), if received.
+    disarmed_sets: Option<u64>,
+    groups: Vec<GroupSummary>,
 }
 
 #[derive(Serialize)]
@@ -138,11 +288,20 @@ struct SeqGapSummary {
     time_to_s: f64,
 }
 
+#[derive(Serialize)]
+struct Limits<'a> {
+    dropped: &'a Dropped,
+    messages: &'a [String],
+}
+
 /// link.json.
 #[derive(Serialize)]
 struct LinkSummary<'a> {
     source: &'a str,
     complete: bool,
+    /// Why not complete: "truncated" (the capture ends inside a frame) or "no_disarmed" (the
+    /// last epoch has no Disarmed event); None when complete.
+    ended: Option<&'static str>,
     truncated_at: Option<u64>,
     bytes: u64,
     frames_good: u64,
@@ -150,19 +309,33 @@ struct LinkSummary<'a> {
     frames_recovered: u64,
     bytes_skipped: u64,
     idle_bytes: u64,
-    rejected: &'a std::collections::BTreeMap<String, u64>,
+    rejected: &'a BTreeMap<String, u64>,
+    wire_versions: &'a BTreeMap<u8, u64>,
+    extended_frames: u64,
+    unknown_frames: &'a UnknownCounts,
+    unknown_encoding_sets: u64,
     sequence_gaps: Vec<SeqGapSummary>,
     frames_missing: u64,
     firmware_restarts: u32,
+    epochs: u32,
     undescribed_sets: u64,
+    /// Sets held for want of their Description at the end, by its id.
+    undescribed: BTreeMap<String, u64>,
     mismatched_blocks: u64,
     uplink_commands_seen: u64,
+    /// Base sets lost, and on what the count rests.
+    loss: Loss,
+    loss_text: String,
+    /// The link's estimated bit error rate.
+    link_ber: Option<f64>,
+    limits: Limits<'a>,
     segments: Vec<SegmentSummary>,
 }
 
-/// TIME of set `idx` of segment `i`: from its epoch's release if received (by sample index in
-/// the release's own segment, by the firmware timer in another), else from arming.
-fn time_of(a: &Assembly, i: usize, idx: u64) -> Option<f64> {
+/// The version-1 decoder's TIME of base set `idx` of segment `i`: from its epoch's release if
+/// received (by sample index in the release's own segment, by the firmware timer in
+/// another), else from arming.
+fn time_v1(a: &Assembly, i: usize, idx: u64) -> Option<f64> {
     let seg = a.segments.get(i)?;
     let rate = f64::from(seg.description.sample_rate_hz.max(1));
     match a.release(seg.epoch) {
@@ -172,12 +345,149 @@ fn time_of(a: &Assembly, i: usize, idx: u64) -> Option<f64> {
     }
 }
 
-fn file_name(i: usize) -> String {
-    if i == 0 {
-        "telemetry.csv".into()
-    } else {
-        format!("telemetry-{}.csv", i + 1)
+/// TIME of sample `k` of group `g` of segment `i`, s (S11; version 1: its own rule).
+pub fn time_of(a: &Assembly, i: usize, g: u8, k: u64) -> Option<f64> {
+    let seg = a.segments.get(i)?;
+    if seg.description.version == 1 {
+        return time_v1(a, i, k);
     }
+    let r0 = f64::from(seg.description.sample_rate_hz);
+    let rg = f64::from(seg.description.group_rate(g)?);
+    if r0 <= 0.0 || rg <= 0.0 {
+        return None;
+    }
+    Some(match a.release_sample(seg.epoch) {
+        None => k as f64 / rg,
+        Some(r) if g == 0 => (i128::from(k) - i128::from(r)) as f64 / r0,
+        Some(r) => k as f64 / rg - r as f64 / r0,
+    })
+}
+
+/// The segment an event belongs to: the one current when it arrived; for a version-2 event
+/// that arrived before any, its epoch's first segment.
+pub fn event_segment(a: &Assembly, e: &crate::assemble::EventRecord) -> Option<usize> {
+    e.segment.or_else(|| {
+        (e.version != 1)
+            .then(|| a.segments.iter().position(|s| s.epoch == e.epoch))
+            .flatten()
+    })
+}
+
+/// The file of group `g` of segment `i` (0-based).
+pub fn file_name_group(i: usize, g: u8) -> String {
+    match (i, g) {
+        (0, 0) => "telemetry.csv".into(),
+        (i, 0) => format!("telemetry-{}.csv", i + 1),
+        (0, g) => format!("telemetry.g{g}.csv"),
+        (i, g) => format!("telemetry-{}.g{g}.csv", i + 1),
+    }
+}
+
+/// Whether `name` is a telemetry file name this decoder writes.
+fn is_telemetry_file(name: &str) -> bool {
+    let Some(rest) = name
+        .strip_prefix("telemetry")
+        .and_then(|r| r.strip_suffix(".csv"))
+    else {
+        return false;
+    };
+    let (seg, group) = match rest.split_once(".g") {
+        Some((s, g)) => (s, Some(g)),
+        None => (rest, None),
+    };
+    let seg_ok = seg.is_empty()
+        || seg
+            .strip_prefix('-')
+            .is_some_and(|n| n.parse::<usize>().is_ok());
+    let group_ok = group.is_none_or(|g| g.parse::<u8>().is_ok());
+    seg_ok && group_ok
+}
+
+fn format_time(t: Option<f64>) -> String {
+    t.map_or(String::new(), |t| format!("{t:.7}"))
+}
+
+/// Write one group's telemetry file.
+fn write_group(
+    dir: &Path,
+    name: &str,
+    a: &Assembly,
+    i: usize,
+    seg: &Segment,
+    g: &GroupData,
+) -> Result<(), DecodeError> {
+    let path = dir.join(name);
+    let tmp = dir.join(format!(".{name}.partial"));
+    let werr = |error: std::io::Error| DecodeError::Write {
+        path: path.clone(),
+        error,
+    };
+    let file = std::fs::File::create(&tmp).map_err(|error| DecodeError::Write {
+        path: tmp.clone(),
+        error,
+    })?;
+    let mut w = csv::Writer::from_writer(std::io::BufWriter::new(file));
+    let chans: Vec<&ChannelInfo> = g
+        .channel_indices
+        .iter()
+        .filter_map(|&c| seg.description.channels.get(c))
+        .collect();
+    let mut head = vec!["TIME".to_string(), "SAMPLE".to_string()];
+    head.extend(chans.iter().map(|c| c.name.clone()));
+    head.extend(chans.iter().map(|c| format!("{}_SAT", c.name)));
+    w.write_record(&head).map_err(|e| werr(e.into()))?;
+    let mut rec: Vec<String> = Vec::with_capacity(head.len());
+    for (idx, counts) in g.iter() {
+        rec.clear();
+        rec.push(format_time(time_of(a, i, g.group, idx)));
+        rec.push(idx.to_string());
+        for (c, &n) in chans.iter().zip(counts) {
+            rec.push(sig(c.to_units(n), 8));
+        }
+        for (c, &n) in chans.iter().zip(counts) {
+            rec.push(if c.saturated(n) { "1" } else { "0" }.into());
+        }
+        w.write_record(&rec).map_err(|e| werr(e.into()))?;
+    }
+    let mut inner = w.into_inner().map_err(|e| werr(e.into_error()))?;
+    inner.flush().map_err(werr)?;
+    drop(inner);
+    std::fs::rename(&tmp, &path).map_err(werr)
+}
+
+fn gap_summaries(a: &Assembly, i: usize, g: u8, gaps: &[SampleGap]) -> Vec<GapSummary> {
+    gaps.iter()
+        .map(|x| GapSummary {
+            from: x.from,
+            to: x.to,
+            count: x.count,
+            time_from: time_of(a, i, g, x.from),
+            time_to: time_of(a, i, g, x.to),
+        })
+        .collect()
+}
+
+/// Whether the capture is complete (S12), and if not why: it ended inside a frame, or its
+/// last epoch has no Disarmed event.
+pub fn ended(d: &Deframer, a: &Assembly) -> Option<&'static str> {
+    if d.truncated() {
+        Some("truncated")
+    } else if a.disarmed(a.epoch).is_none() {
+        Some("no_disarmed")
+    } else {
+        None
+    }
+}
+
+/// Write `text` as `dir/name`, under a temporary name renamed when complete.
+fn write_file(dir: &Path, name: &str, text: &[u8]) -> Result<(), DecodeError> {
+    let path = dir.join(name);
+    let tmp = dir.join(format!(".{name}.partial"));
+    std::fs::write(&tmp, text).map_err(|error| DecodeError::Write {
+        path: tmp.clone(),
+        error,
+    })?;
+    std::fs::rename(&tmp, &path).map_err(|error| DecodeError::Write { path, error })
 }
 
 /// Write every output into `dir` (created). Files are written under temporary names and
@@ -192,149 +502,97 @@ pub fn write_outputs(
         path: dir.into(),
         error,
     })?;
-    let write = |name: &str, text: &[u8]| -> Result<(), DecodeError> {
-        let path = dir.join(name);
-        let tmp = dir.join(format!(".{name}.partial"));
-        std::fs::write(&tmp, text).map_err(|error| DecodeError::Write {
-            path: tmp.clone(),
-            error,
-        })?;
-        std::fs::rename(&tmp, &path).map_err(|error| DecodeError::Write { path, error })
-    };
+    let mut written = vec![];
     let mut seg_summaries = vec![];
     for (i, seg) in a.segments.iter().enumerate() {
-        let mut w = csv::Writer::from_writer(Vec::new());
-        let names: Vec<&str> = seg
-            .description
-            .channels
-            .iter()
-            .map(|c| c.name.as_str())
-            .collect();
-        let mut head = vec!["TIME".to_string(), "SAMPLE".to_string()];
-        head.extend(names.iter().map(|n| n.to_string()));
-        head.extend(names.iter().map(|n| format!("{n}_SAT")));
-        w.write_record(&head).map_err(|e| DecodeError::Write {
-            path: dir.join(file_name(i)),
-            error: e.into(),
-        })?;
-        for (idx, counts) in seg.iter() {
-            let mut rec = vec![
-                time_of(a, i, idx).map_or(String::new(), |t| format!("{t:.7}")),
-                idx.to_string(),
-            ];
-            for (c, &n) in seg.description.channels.iter().zip(counts) {
-                rec.push(sig(
-                    f64::from(c.offset) + f64::from(c.scale) * f64::from(n),
-                    8,
-                ));
-            }
-            for (c, &n) in seg.description.channels.iter().zip(counts) {
-                rec.push(if n.unsigned_abs() >= c.saturation.unsigned_abs() {
-                    "1".into()
-                } else {
-                    "0".into()
-                });
-            }
-            w.write_record(&rec).map_err(|e| DecodeError::Write {
-                path: dir.join(file_name(i)),
-                error: e.into(),
-            })?;
+        let mut groups = vec![];
+        for g in &seg.groups {
+            let name = file_name_group(i, g.group);
+            write_group(dir, &name, a, i, seg, g)?;
+            let gaps = g.gaps();
+            groups.push(GroupSummary {
+                group: g.group,
+                rate_hz: g.rate_hz,
+                block_len: seg
+                    .description
+                    .groups
+                    .get(usize::from(g.group))
+                    .map_or(0, |x| x.block_len),
+                file: name.clone(),
+                channels: g
+                    .channel_indices
+                    .iter()
+                    .filter_map(|&c| seg.description.channels.get(c))
+                    .map(|c| c.name.clone())
+                    .collect(),
+                sets: g.len(),
+                first_sample: g.span().map(|s| s.0),
+                last_sample: g.span().map(|s| s.1),
+                sets_missing: gaps.iter().map(|x| x.count).sum(),
+                sample_gaps: gap_summaries(a, i, g.group, &gaps),
+                sets_expected: g.ends_at,
+                duplicates_merged: g.duplicates,
+                duplicate_conflicts: g.conflicts,
+                replayed_sets: g.replayed_sets,
+            });
+            written.push(name);
         }
-        let bytes = w.into_inner().map_err(|e| DecodeError::Write {
-            path: dir.join(file_name(i)),
-            error: e.into_error(),
-        })?;
-        write(&file_name(i), &bytes)?;
+        let base = seg.groups.first();
         let gaps = seg.gaps();
         seg_summaries.push(SegmentSummary {
-            file: file_name(i),
+            file: file_name_group(i, 0),
             epoch: seg.epoch,
             model_id: seg.description.model_id.clone(),
             firmware: seg.description.firmware.clone(),
             sample_rate_hz: seg.description.sample_rate_hz,
-            channels: names.iter().map(|n| n.to_string()).collect(),
+            channels: base
+                .map(|g| {
+                    g.channel_indices
+                        .iter()
+                        .filter_map(|&c| seg.description.channels.get(c))
+                        .map(|c| c.name.clone())
+                        .collect()
+                })
+                .unwrap_or_default(),
             channel_table: seg.description.channels.clone(),
             sets: seg.len(),
             first_sample: seg.span().map(|s| s.0),
             last_sample: seg.span().map(|s| s.1),
             sets_missing: gaps.iter().map(|g| g.count).sum(),
-            sample_gaps: gaps
-                .iter()
-                .map(|g| GapSummary {
-                    from: g.from,
-                    to: g.to,
-                    count: g.count,
-                    time_from: time_of(a, i, g.from),
-                    time_to: time_of(a, i, g.to),
-                })
-                .collect(),
-            duplicates_merged: seg.duplicates,
-            duplicate_conflicts: seg.conflicts,
-            replayed_sets: seg.replayed_sets,
+            sample_gaps: gap_summaries(a, i, 0, &gaps),
+            duplicates_merged: base.map_or(0, |g| g.duplicates),
+            duplicate_conflicts: base.map_or(0, |g| g.conflicts),
+            replayed_sets: base.map_or(0, |g| g.replayed_sets),
             unsent_reported_by_firmware: seg.unsent_reported,
             time_origin: if a.release(seg.epoch).is_some() {
                 "release".into()
             } else {
                 "armed".into()
             },
+            description_id: seg.description.id.to_string(),
+            wire_version: seg.description.version,
+            disarmed_sets: seg.ends_at,
+            groups,
         });
     }
-    // Earlier decodes into the same directory may have left more segment files: remove them,
-    // so every telemetry*.csv there belongs to this capture.
+    // Earlier decodes into the same directory may have left more telemetry files: remove
+    // them, so every telemetry*.csv there belongs to this capture.
     if let Ok(entries) = std::fs::read_dir(dir) {
         for e in entries.flatten() {
             let name = e.file_name().to_string_lossy().into_owned();
-            if let Some(n) = name
-                .strip_prefix("telemetry-")
-                .and_then(|r| r.strip_suffix(".csv"))
-                .and_then(|n| n.parse::<usize>().ok())
-                && n > a.segments.len()
-            {
+            if is_telemetry_file(&name) && !written.contains(&name) {
                 let _ = std::fs::remove_file(e.path());
             }
         }
     }
-    // events.csv
-    let mut w = csv::Writer::from_writer(Vec::new());
-    let werr = |e: csv::Error| DecodeError::Write {
-        path: dir.join("events.csv"),
-        error: e.into(),
-    };
-    w.write_record([
-        "TIME", "SAMPLE", "SEGMENT", "EVENT", "DETAIL", "SEQ", "TIME_US", "OFFSET",
-    ])
-    .map_err(werr)?;
-    for e in &a.events {
-        let time = e
-            .segment
-            .and_then(|i| time_of(a, i, e.sample))
-            .map_or(String::new(), |t| format!("{t:.7}"));
-        let (name, detail) = event_text(&e.kind);
-        w.write_record([
-            time,
-            e.sample.to_string(),
-            e.segment.map_or(String::new(), |i| (i + 1).to_string()),
-            name.to_string(),
-            detail,
-            e.seq.to_string(),
-            e.time_us.to_string(),
-            e.offset.to_string(),
-        ])
-        .map_err(werr)?;
-    }
-    let bytes = w.into_inner().map_err(|e| DecodeError::Write {
-        path: dir.join("events.csv"),
-        error: e.into_error(),
-    })?;
-    write("events.csv", &bytes)?;
-    let truncated_at = d
-        .stats
-        .rejected
-        .get("trailing_partial")
-        .map(|_| d.stats.bytes);
+    write_events(dir, a)?;
+    let truncated_at = d.truncated().then_some(d.stats.bytes);
+    let ended = ended(d, a);
+    let loss = a.loss();
     let summary = LinkSummary {
         source,
-        complete: truncated_at.is_none(),
+        complete: ended.is_none(),
+        ended,
         truncated_at,
         bytes: d.stats.bytes,
         frames_good: d.stats.frames_good,
@@ -343,7 +601,11 @@ pub fn write_outputs(
         bytes_skipped: d.stats.bytes_skipped,
         idle_bytes: d.stats.idle_bytes,
         rejected: &d.stats.rejected,
-        frames_missing: a.seq_gaps.iter().map(|g| u64::from(g.missing)).sum(),
+        wire_versions: &d.stats.versions,
+        extended_frames: d.stats.extended_frames,
+        unknown_frames: &d.stats.unknown,
+        unknown_encoding_sets: a.unknown_encoding_sets,
+        frames_missing: a.frames_missing,
         sequence_gaps: a
             .seq_gaps
             .iter()
@@ -357,16 +619,62 @@ pub fn write_outputs(
             })
             .collect(),
         firmware_restarts: a.restarts,
+        epochs: a.epoch + 1,
         undescribed_sets: a.undescribed_sets,
+        undescribed: a
+            .undescribed()
+            .iter()
+            .map(|(id, n)| (id.to_string(), *n))
+            .collect(),
         mismatched_blocks: a.mismatched_blocks,
         uplink_commands_seen: a.commands,
+        loss_text: loss.text(),
+        loss,
+        link_ber: crate::assemble::LinkQuality::of(&d.stats).ber,
+        limits: Limits {
+            dropped: &a.dropped,
+            messages: &a.messages,
+        },
         segments: seg_summaries,
     };
     let json = serde_json::to_vec_pretty(&summary).map_err(|e| DecodeError::Write {
         path: dir.join("link.json"),
         error: e.into(),
     })?;
-    write("link.json", &json)
+    write_file(dir, "link.json", &json)
+}
+
+fn write_events(dir: &Path, a: &Assembly) -> Result<(), DecodeError> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let werr = |e: csv::Error| DecodeError::Write {
+        path: dir.join("events.csv"),
+        error: e.into(),
+    };
+    w.write_record([
+        "TIME", "SAMPLE", "SEGMENT", "EVENT", "DETAIL", "SEQ", "TIME_US", "OFFSET",
+    ])
+    .map_err(werr)?;
+    for e in &a.events {
+        let seg = event_segment(a, e);
+        let time = format_time(seg.and_then(|i| time_of(a, i, 0, e.sample)));
+        let (name, detail) = event_text(&e.kind);
+        w.write_record([
+            time,
+            e.sample.to_string(),
+            seg.map_or(String::new(), |i| (i + 1).to_string()),
+            name.to_string(),
+            detail,
+            e.seq.to_string(),
+            e.time_us.to_string(),
+            e.offset.to_string(),
+        ])
+        .map_err(werr)?;
+    }
+    let bytes = w.into_inner().map_err(|e| DecodeError::Write {
+        path: dir.join("events.csv"),
+        error: e.into_error(),
+    })?;
+    write_file(dir, "events.csv", &bytes)
 }
 
 /// An event's name and detail as written in events.csv.
@@ -412,20 +720,55 @@ pub fn event_text(k: &EventKind) -> (&'static str, String) {
     }
 }
 
+/// How to decode.
+#[derive(Clone, Debug, Default)]
+pub struct DecodeOptions {
+    /// Captures whose Descriptions are preloaded (`--descriptions`).
+    pub descriptions: Vec<String>,
+}
+
 /// Decode `source` into `dir`. Errors for input that holds no frame at all; a capture that
 /// ends inside a frame is decoded, marked incomplete in link.json, and reported by the
 /// caller.
 pub fn decode_to_dir(source: &str, dir: &Path) -> Result<(Deframer, Assembly), DecodeError> {
-    let bytes = read_source(source)?;
-    let (d, a) = decode_bytes(&bytes);
+    decode_to_dir_with(source, dir, &DecodeOptions::default())
+}
+
+/// [`decode_to_dir`] with options.
+pub fn decode_to_dir_with(
+    source: &str,
+    dir: &Path,
+    opts: &DecodeOptions,
+) -> Result<(Deframer, Assembly), DecodeError> {
+    let mut preload = vec![];
+    for p in &opts.descriptions {
+        preload.extend(load_descriptions(p)?);
+    }
+    let r = open_source(source)?;
+    let (d, a, error) = decode_reader(r, &preload);
+    if let Some(error) = error {
+        // what arrived before the failure is kept
+        if d.stats.frames_good > 0 {
+            write_outputs(dir, source, &d, &a)?;
+        }
+        return Err(DecodeError::ReadAt {
+            source_name: source.to_string(),
+            offset: d.stats.bytes,
+            error,
+        });
+    }
     if d.stats.frames_good == 0 {
         let hint = match d.stats.rejected.get("version") {
             Some(n) => format!(" ({n} frames of an unsupported wire-format version)"),
-            None if bytes.is_empty() => " (it is empty)".to_string(),
-            None if !bytes.contains(&0) => " (no 0x00 frame delimiter at all)".to_string(),
+            None if d.stats.bytes == 0 => " (it is empty)".to_string(),
+            None if !d.seen_delimiter() => " (no 0x00 frame delimiter at all)".to_string(),
             None => format!(
-                " ({} pieces rejected: {:?})",
-                d.stats.frames_bad, d.stats.rejected
+                " ({} pieces rejected: {:?}{})",
+                d.stats.frames_bad,
+                d.stats.rejected,
+                d.stats
+                    .first_bad_offset
+                    .map_or(String::new(), |o| format!("; the first at byte offset {o}"))
             ),
         };
         return Err(DecodeError::NotACapture {
@@ -452,18 +795,13 @@ pub fn decode_to_dir(source: &str, dir: &Path) -> Result<(Deframer, Assembly), D
 }
 
 /// What `freedrop decode` reports of a decoded capture: bytes and frames, segments, sample sets
-/// and what is missing, sequence gaps and duplicates; then where the outputs are.
+/// and what is missing (or what can be inferred of it), sequence gaps and duplicates; then
+/// where the outputs are.
 pub fn summary(source: &str, dir: &Path, d: &Deframer, asm: &Assembly) -> String {
     let s = &d.stats;
-    let sets: usize = asm.segments.iter().map(|g| g.len()).sum();
-    let missing: u64 = asm
-        .segments
-        .iter()
-        .flat_map(|g| g.gaps())
-        .map(|g| g.count)
-        .sum();
-    format!(
-        "{}: {} bytes, {} good frames, {} rejected ({} bytes skipped, {} recovered); {} segment(s), {} sample sets, {} missing; {} frames lost in {} sequence gap(s); {} duplicates merged\nwrote {}\n",
+    let loss = asm.loss();
+    let mut text = format!(
+        "{}: {} bytes, {} good frames, {} rejected ({} bytes skipped, {} recovered); {} segment(s), {} sample sets, {}; {} frames lost in {} sequence gap(s); {} duplicates merged\nwrote {}\n",
         source,
         s.bytes,
         s.frames_good,
@@ -471,38 +809,84 @@ pub fn summary(source: &str, dir: &Path, d: &Deframer, asm: &Assembly) -> String
         s.bytes_skipped,
         s.frames_recovered,
         asm.segments.len(),
-        sets,
-        missing,
-        asm.seq_gaps
-            .iter()
-            .map(|g| u64::from(g.missing))
-            .sum::<u64>(),
-        asm.seq_gaps.len(),
+        loss.received,
+        loss.text(),
+        asm.frames_missing,
+        asm.seq_gaps.len() as u64 + asm.dropped.seq_gaps,
         asm.segments.iter().map(|g| g.duplicates).sum::<u64>(),
         dir.display()
-    ) + &refused_descriptions(d, asm)
+    );
+    for (i, seg) in asm.segments.iter().enumerate() {
+        for g in seg.groups.iter().skip(1) {
+            text.push_str(&format!(
+                "segment {} group {} ({} Hz): {} samples, {}{} missing\n",
+                i + 1,
+                g.group,
+                g.rate_hz,
+                g.len(),
+                if g.ends_at.is_some() { "" } else { "at least " },
+                g.missing()
+            ));
+        }
+    }
+    text.push_str(&refused_descriptions(d, asm));
+    let u = &s.unknown;
+    if u.total() > 0 || s.extended_frames > 0 {
+        text.push_str(&format!(
+            "from a later format version: {} frame(s) of unknown types, {} event(s) of unknown kinds, {} command(s), {} block(s) of unknown encodings (skipped); {} frame(s) with fields this decoder does not know (ignored)\n",
+            u.frame_type.values().sum::<u64>(),
+            u.event_kind.values().sum::<u64>(),
+            u.command.values().sum::<u64>(),
+            u.encoding.values().sum::<u64>(),
+            s.extended_frames
+        ));
+    }
+    for m in &asm.messages {
+        text.push_str(&format!("limit reached — {m}\n"));
+    }
+    if let Some(why) = ended(d, asm)
+        && why == "no_disarmed"
+    {
+        text.push_str(
+            "the last arming has no Disarmed event: the capture may have stopped before sampling did (link.json: \"complete\": false)\n",
+        );
+    }
+    text
 }
 
-/// The line `summary` adds when Descriptions were refused: how many, and the sets left
-/// undescribed.
+/// The line `summary` adds when sets were not put into units: Descriptions refused, or sets
+/// whose Description never arrived (by its id).
 fn refused_descriptions(d: &Deframer, asm: &Assembly) -> String {
-    match d.stats.rejected.get(BAD_DESCRIPTION) {
+    let mut s = match d.stats.rejected.get(BAD_DESCRIPTION) {
         Some(n) => format!(
             "{n} self-description(s) refused (a sample rate of 0, or a channel scale not a finite non-zero number); {} sample sets not put into units\n",
             asm.undescribed_sets
         ),
         None if asm.undescribed_sets > 0 => format!(
-            "{} sample sets arrived without a self-description (it was lost before them): not put into units\n",
+            "{} sample sets arrived without a self-description (it was lost): not put into units\n",
             asm.undescribed_sets
         ),
         None => String::new(),
+    };
+    let held: Vec<String> = asm
+        .undescribed()
+        .iter()
+        .filter(|(id, _)| id.0 != 0)
+        .map(|(id, n)| format!("{n} naming {id}"))
+        .collect();
+    if !held.is_empty() {
+        s.push_str(&format!(
+            "sets waiting for their Description: {} (`--descriptions OTHER.bin` supplies it from another capture)\n",
+            held.join(", ")
+        ));
     }
+    s
 }
 
 /// The capture ended inside a frame (a truncated capture): the outputs were written but are
 /// marked incomplete in link.json, and the command fails with this message.
 pub fn truncated(source: &str, dir: &Path, d: &Deframer) -> Option<String> {
-    d.stats.rejected.contains_key("trailing_partial").then(|| {
+    d.truncated().then(|| {
         format!(
             "{}: the capture ends inside a frame at byte offset {} (a truncated capture); outputs in {} are marked incomplete in link.json",
             source,
@@ -520,9 +904,35 @@ mod tests {
     fn summary_of_a_capture_without_frames() {
         let (d, a) = decode_bytes(&[]);
         assert_eq!(
-            summary("cap.bin", Path::new("out"), &d, &a),
-            "cap.bin: 0 bytes, 0 good frames, 0 rejected (0 bytes skipped, 0 recovered); 0 segment(s), 0 sample sets, 0 missing; 0 frames lost in 0 sequence gap(s); 0 duplicates merged\nwrote out\n"
+            summary("cap.bin", Path::new("out"), &d, &a).lines().next(),
+            Some(
+                "cap.bin: 0 bytes, 0 good frames, 0 rejected (0 bytes skipped, 0 recovered); 0 segment(s), 0 sample sets, missing unknown (no set could be put into units); 0 frames lost in 0 sequence gap(s); 0 duplicates merged"
+            )
         );
         assert_eq!(truncated("cap.bin", Path::new("out"), &d), None);
+    }
+
+    #[test]
+    fn telemetry_file_names() {
+        assert_eq!(file_name_group(0, 0), "telemetry.csv");
+        assert_eq!(file_name_group(2, 0), "telemetry-3.csv");
+        assert_eq!(file_name_group(0, 1), "telemetry.g1.csv");
+        assert_eq!(file_name_group(1, 3), "telemetry-2.g3.csv");
+        for n in [
+            "telemetry.csv",
+            "telemetry-3.csv",
+            "telemetry.g1.csv",
+            "telemetry-2.g3.csv",
+        ] {
+            assert!(is_telemetry_file(n), "{n}");
+        }
+        for n in [
+            "telemetry.csv.bak",
+            "telemetry-x.csv",
+            "telemetry.gx.csv",
+            "tele.csv",
+        ] {
+            assert!(!is_telemetry_file(n), "{n}");
+        }
     }
 }

@@ -646,6 +646,22 @@ pub struct DeframeStats {
     pub lengths: LengthHistogram,
     /// Byte offset of the first rejected piece that is not a partial frame at an end.
     pub first_bad_offset: Option<u64>,
+    /// Bytes on the wire of the good sample frames.
+    pub sample_bytes: u64,
+    /// Counts in them (sets × channels).
+    pub sample_values: u64,
+}
+
+impl DeframeStats {
+    /// Bytes on the wire per count in the sample frames received, framing included (2 if none
+    /// was).
+    pub fn bytes_per_value(&self) -> f64 {
+        if self.sample_values == 0 {
+            2.0
+        } else {
+            self.sample_bytes as f64 / self.sample_values as f64
+        }
+    }
 }
 
 /// The incremental deframer.
@@ -696,6 +712,10 @@ impl Deframer {
         }
         if let Some(b) = self.stats.lengths.good.get_mut(bucket(len)) {
             *b += 1;
+        }
+        if let Content::Samples(s) = &p.content {
+            self.stats.sample_bytes += len as u64;
+            self.stats.sample_values += s.counts.len() as u64;
         }
         if let Content::Skipped(s) = &p.content {
             let u = &mut self.stats.unknown;
@@ -831,6 +851,11 @@ impl Deframer {
             self.pending_offset += piece.len() as u64;
         }
         out
+    }
+
+    /// Whether a 0x00 delimiter was seen.
+    pub fn seen_delimiter(&self) -> bool {
+        self.seen_delimiter
     }
 
     /// Whether the stream so far ended inside a frame (a trailing partial was rejected).

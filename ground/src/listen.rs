@@ -155,11 +155,12 @@ pub fn listen(
     let mut released = false;
     let mut disarmed = false;
     let mut last_samples = Instant::now();
+    let mut last_bytes = Instant::now();
     let mut replay_rounds = 0u32;
     let mut last_replay: Option<Instant> = None;
     let mut buf = [0u8; 4096];
     let mut sets_total = 0u64;
-    let mut sat_mask = 0u32;
+    let mut saturated = std::collections::BTreeSet::<String>::new();
     loop {
         if stop.load(Ordering::SeqCst) || cfg.duration.is_some_and(|d| start.elapsed() >= d) {
             break;
@@ -212,6 +213,7 @@ pub fn listen(
                 let chunk = buf.get(..n).unwrap_or(&[]);
                 // to disk first
                 file.write_all(chunk).map_err(cap_err)?;
+                last_bytes = Instant::now();
                 window.0 += n as u64;
                 for it in deframer.push(chunk) {
                     asm.push_item(&it);
@@ -219,16 +221,37 @@ pub fn listen(
                         window.1 += 1;
                         match &g.content {
                             Content::Samples(s) => {
-                                let k = (s.counts.len() / s.channels.max(1)) as u64;
+                                let k = if s.group == 0 { s.sets() as u64 } else { 0 };
                                 window.2 += k;
-                                sat_mask |= s.saturated;
                                 sets_total += k;
                                 last_samples = Instant::now();
+                                // bit c: the group's channel c
+                                let d = s
+                                    .description
+                                    .and_then(|id| asm.descriptions().get(&id))
+                                    .or_else(|| asm.segments.last().map(|x| &x.description));
+                                if let Some(d) = d {
+                                    for (c, ch) in d.group_channels(s.group).enumerate() {
+                                        if c < 32 && s.saturated & (1 << c) != 0 {
+                                            saturated.insert(ch.name.clone());
+                                        }
+                                    }
+                                }
                             }
                             Content::Event {
                                 kind: EventKind::Release,
                                 ..
                             } => released = true,
+                            Content::Event {
+                                kind: EventKind::Armed,
+                                replay: false,
+                                ..
+                            } => {
+                                // a new arming: its drop is still to come
+                                released = false;
+                                disarmed = false;
+                                replay_rounds = 0;
+                            }
                             Content::Event {
                                 kind: EventKind::Disarmed,
                                 ..
@@ -264,30 +287,47 @@ pub fn listen(
             file.flush().map_err(cap_err)?;
             last_flush = Instant::now();
         }
-        // After the drop, ask for whatever is missing, a few rounds at most.
+        // After the drop, ask for whatever is missing, a few rounds at most; and if nothing
+        // but bad frames was heard, for everything.
         let quiet = last_samples.elapsed() >= Duration::from_millis(500);
+        let bad_only = asm.segments.is_empty()
+            && deframer.stats.frames_bad > 0
+            && last_bytes.elapsed() >= Duration::from_millis(500);
         if cfg.auto_replay
-            && released
-            && (disarmed || quiet)
+            && ((released && (disarmed || quiet)) || bad_only)
             && replay_rounds < 8
             && last_replay.is_none_or(|t| t.elapsed() >= Duration::from_secs(2))
         {
-            let gaps = asm.replay_requests();
-            if !gaps.is_empty() {
-                for (from, count) in gaps {
+            let plan = asm.replay_plan(&deframer.stats);
+            if !plan.is_empty() {
+                if plan.describe {
+                    pending_cmds.push(Command::Describe);
+                }
+                for r in &plan.requests {
                     pending_cmds.push(Command::Replay {
-                        group: 0,
-                        max_sets: 0,
-                        from: from as u32,
-                        count: count as u32,
+                        group: r.group,
+                        from: r.from,
+                        count: r.count,
+                        max_sets: r.max_sets,
                     });
                     replays_requested += 1;
                 }
                 replay_rounds += 1;
                 last_replay = Some(Instant::now());
                 status(&format!(
-                    "replay round {replay_rounds}: asked for {} gap(s)",
-                    pending_cmds.len()
+                    "replay round {replay_rounds}: asked for {} range(s){}{}",
+                    plan.requests.len(),
+                    if plan.describe {
+                        " and the Description"
+                    } else {
+                        ""
+                    },
+                    plan.ber
+                        .filter(|&b| b > 0.0)
+                        .map_or(String::new(), |b| format!(
+                            " (link BER about {b:.1e}: blocks of at most {} sets)",
+                            plan.requests.first().map_or(0, |r| r.max_sets)
+                        ))
                 ));
             }
         }
@@ -296,19 +336,6 @@ pub fn listen(
         {
             let dt = last_status.elapsed().as_secs_f64();
             let s = &deframer.stats;
-            let saturated: Vec<&str> = asm
-                .segments
-                .last()
-                .map(|seg| {
-                    seg.description
-                        .channels
-                        .iter()
-                        .enumerate()
-                        .filter(|(i, _)| sat_mask & (1 << i) != 0)
-                        .map(|(_, c)| c.name.as_str())
-                        .collect()
-                })
-                .unwrap_or_default();
             status(&format!(
                 "{:7.1} s  {:6.0} frames/s  {:7.0} sets/s  link {:5.1} %  good {}  bad {}  seq gaps {}  missing sets {}  saturated [{}]",
                 start.elapsed().as_secs_f64(),
@@ -318,15 +345,11 @@ pub fn listen(
                 s.frames_good,
                 s.frames_bad,
                 asm.seq_gaps.len(),
-                asm.segments
-                    .iter()
-                    .flat_map(|g| g.gaps())
-                    .map(|g| g.count)
-                    .sum::<u64>(),
-                saturated.join(" "),
+                asm.loss().missing,
+                saturated.iter().cloned().collect::<Vec<_>>().join(" "),
             ));
             window = (0, 0, 0);
-            sat_mask = 0;
+            saturated.clear();
             last_status = Instant::now();
         }
     }
@@ -340,7 +363,7 @@ pub fn listen(
         frames_good: s.frames_good,
         frames_bad: s.frames_bad,
         sets: sets_total,
-        frames_missing: asm.seq_gaps.iter().map(|g| u64::from(g.missing)).sum(),
+        frames_missing: asm.frames_missing,
         outages,
         replays_requested,
         commands_sent,

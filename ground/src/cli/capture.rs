@@ -3,7 +3,7 @@
 use super::Failure;
 use super::values;
 use crate::case::quantity::{duration_of, parse_seconds};
-use crate::decode::{DecodeError, decode_to_dir, summary, truncated};
+use crate::decode::{DecodeOptions, decode_to_dir, decode_to_dir_with, summary, truncated};
 use crate::listen::{ListenConfig, ListenError, listen, write_summary};
 use clap::Args;
 use std::path::PathBuf;
@@ -18,6 +18,10 @@ pub struct DecodeArgs {
     /// Output directory.
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
+    /// A capture of the same layout whose self-descriptions are used for sample sets whose
+    /// own Description was lost (repeatable).
+    #[arg(long, value_name = "FILE")]
+    pub descriptions: Vec<String>,
 }
 
 /// `freedrop listen`'s arguments.
@@ -77,16 +81,11 @@ fn replay_range(s: &str) -> Result<(u32, u32), String> {
 
 /// Run `freedrop decode`: the text for standard error.
 pub fn decode(a: DecodeArgs) -> Result<String, Failure> {
-    let (d, asm) = decode_to_dir(&a.source, &a.out).map_err(|e| {
-        let usage = matches!(
-            e,
-            DecodeError::NotACapture { .. }
-                | DecodeError::BadDescription { .. }
-                | DecodeError::Undescribed { .. }
-                | DecodeError::Read { .. }
-        );
-        Failure::new(usage, e.to_string())
-    })?;
+    let opts = DecodeOptions {
+        descriptions: a.descriptions.clone(),
+    };
+    let (d, asm) = decode_to_dir_with(&a.source, &a.out, &opts)
+        .map_err(|e| Failure::new(e.is_input(), e.to_string()))?;
     if let Some(message) = truncated(&a.source, &a.out, &d) {
         return Err(Failure::other(message));
     }
