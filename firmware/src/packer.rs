@@ -64,6 +64,10 @@ struct Replay {
     missing: u64,
 }
 
+/// Most self-description copies waiting to go while disarmed (Describe commands beyond are
+/// dropped: the ground asks again).
+pub const MAX_DESCRIPTIONS_DUE: u8 = 64;
+
 /// When self-descriptions go out besides at arming, on a Describe command and before a
 /// replay: the defaults are [`DESCRIPTION_ARMED_EVERY_US`] and [`DESCRIPTIONS_AFTER_DISARM`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -105,8 +109,9 @@ pub struct Packer<const C: usize> {
     replays: Deque<ReplayRequest, 32>,
     /// when the next self-description is due, µs
     next_description_us: u64,
-    /// self-descriptions still to go after the Disarmed event, one a poll
-    describe_after_disarm: u8,
+    /// self-descriptions still to go while disarmed, back to back: the copies after the
+    /// Disarmed event, and one more for every Describe command (at most [`MAX_DESCRIPTIONS_DUE`])
+    descriptions_due: u8,
     /// the self-description schedule
     schedule: DescriptionSchedule,
     last_housekeeping_us: u64,
@@ -146,7 +151,7 @@ impl<const C: usize> Packer<C> {
             replay: None,
             replays: Deque::new(),
             next_description_us: 0,
-            describe_after_disarm: 0,
+            descriptions_due: 0,
             schedule: DescriptionSchedule::default(),
             last_housekeeping_us: 0,
             now_us: 0,
@@ -293,7 +298,15 @@ impl<const C: usize> Packer<C> {
             Command::Ping { token } => {
                 lock.lock(|s| s.event(s.now_us(), EventKind::Pong { token }))
             }
-            Command::Describe => self.next_description_us = 0,
+            // Armed, one copy now; disarmed, one more copy for every Describe: on a bad link the
+            // ground asks for as many as it needs for one to get through.
+            Command::Describe if lock.lock(|s| s.is_armed()) => self.next_description_us = 0,
+            Command::Describe => {
+                self.descriptions_due = self
+                    .descriptions_due
+                    .saturating_add(1)
+                    .min(MAX_DESCRIPTIONS_DUE)
+            }
         }
     }
 
@@ -395,7 +408,7 @@ impl<const C: usize> Packer<C> {
 
     /// An event of the sampler's, taken into the send queue and the run's log.
     fn take(&mut self, te: TimedEvent) {
-        let (t, e) = (te.time_us, te.event);
+        let e = te.event;
         if matches!(e.kind, EventKind::Armed) {
             // a new run: fresh log, counters and group positions, the description first
             self.log.clear();
@@ -404,7 +417,7 @@ impl<const C: usize> Packer<C> {
             self.next_description_us = 0;
             self.frontier = 0;
             self.group_sent = [0; MAX_GROUPS];
-            self.describe_after_disarm = 0;
+            self.descriptions_due = 0;
         }
         if let EventKind::RateChanged { hz } = e.kind
             && hz != self.cfg.sample_rate_hz
@@ -413,7 +426,7 @@ impl<const C: usize> Packer<C> {
             self.set_rate(hz);
         }
         if matches!(e.kind, EventKind::Disarmed) {
-            self.describe_after_disarm = self.schedule.after_disarm;
+            self.descriptions_due = self.schedule.after_disarm;
         }
         if self.log.is_full() {
             self.log.pop_front();
@@ -614,10 +627,11 @@ impl<const C: usize> Packer<C> {
         //    the events it re-sends, and its end, at once.
         self.poll_replay(lock);
         self.queue_events();
-        // 6. Sampling over: the self-description's copies after the drop, back to back.
+        // 6. Sampling over: the self-description's copies after the drop and those asked for,
+        //    back to back.
         if !armed {
-            while self.describe_after_disarm > 0 && self.queue_description() {
-                self.describe_after_disarm -= 1;
+            while self.descriptions_due > 0 && self.queue_description() {
+                self.descriptions_due -= 1;
             }
         }
         // 7. The link.
@@ -680,6 +694,9 @@ impl<const C: usize> Packer<C> {
             };
             let recorded = lock.lock(|s| s.record().next_index());
             if next >= end.min(recorded) {
+                // past the last sample taken: the events logged there (the Disarmed event,
+                // which tells the ground how many were taken) go again too
+                self.resend_events(next..end);
                 self.replay_done(req, start, missing);
                 continue;
             }
@@ -701,18 +718,7 @@ impl<const C: usize> Packer<C> {
                 break;
             }
             // Events logged among the base ticks this block covers go again, marked.
-            // (field by field: a whole-struct copy between two fields of `self` makes the
-            // compiler link a 1.5 KB memmove into the board build)
-            let covered = next..run.next.min(end);
-            for &TimedEvent { time_us, event } in self.log.iter() {
-                if covered.contains(&event.sample) {
-                    let event = Event {
-                        replay: true,
-                        ..event
-                    };
-                    let _ = self.events.push_back(TimedEvent { time_us, event });
-                }
-            }
+            self.resend_events(next..run.next.min(end));
             self.replay = Some(Replay {
                 req,
                 start,
@@ -720,6 +726,21 @@ impl<const C: usize> Packer<C> {
                 end,
                 missing: missing.saturating_add(run.skipped),
             });
+        }
+    }
+
+    /// The events logged at base ticks `covered` go again, marked as replayed.
+    fn resend_events(&mut self, covered: core::ops::Range<u32>) {
+        // (field by field: a whole-struct copy between two fields of `self` makes the
+        // compiler link a 1.5 KB memmove into the board build)
+        for &TimedEvent { time_us, event } in self.log.iter() {
+            if covered.contains(&event.sample) {
+                let event = Event {
+                    replay: true,
+                    ..event
+                };
+                let _ = self.events.push_back(TimedEvent { time_us, event });
+            }
         }
     }
 

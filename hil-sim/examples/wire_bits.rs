@@ -13,7 +13,7 @@
 // A developer's tool on the built-in runs (outside issue 16's deny): an `expect` here fails
 // only if a built-in case or the firmware's own stream is broken.
 use freedrop_ground::case::builtin;
-use freedrop_hil::budget::{capture, layout_for, sensor_counts};
+use freedrop_hil::budget::{capture, drop_bytes, layout_for, sensor_counts};
 use freedrop_shared::wire::{self, Body, Decoded, Encoding};
 use std::collections::BTreeMap;
 
@@ -78,7 +78,10 @@ fn main() {
     println!(
         "10,000 sets/s, nine channels, compressed, clean link; bits per nominal channel-sample (bytes × 8 / (sets × 9))"
     );
-    println!("RUN  SETS  WIRE B/S  WIRE  FLAC --best  ENTROPY BOUND  LONGEST BLOCK");
+    println!("RUN  SETS  WIRE B/S  WIRE  WHOLE CAPTURE  FLAC --best  ENTROPY BOUND  LONGEST BLOCK");
+    println!(
+        "     (WIRE: arming to the Disarmed event; WHOLE CAPTURE: with the Description copies after it)"
+    );
     for run in ["204", "205", "206"] {
         let case = builtin(run).expect("built-in run");
         let layout = layout_for(&case);
@@ -121,7 +124,9 @@ fn main() {
             }
         }
         let nominal = sets as f64 * 9.0;
-        let wire_bits = bytes.len() as f64 * 8.0 / nominal;
+        let live = drop_bytes(&bytes);
+        let wire_bits = live as f64 * 8.0 / nominal;
+        let whole_bits = bytes.len() as f64 * 8.0 / nominal;
         let entropy: f64 = streams
             .values()
             .map(|x| {
@@ -138,8 +143,8 @@ fn main() {
             })
             .sum();
         println!(
-            "{run}  {sets}  {:.0}  {wire_bits:.2}  {}  {:.2}  {longest_ms:.1} ms",
-            bytes.len() as f64 / seconds,
+            "{run}  {sets}  {:.0}  {wire_bits:.2}  {whole_bits:.2}  {}  {:.2}  {longest_ms:.1} ms",
+            live as f64 / seconds,
             flac.map_or("(no flac)".to_string(), |f| format!(
                 "{:.2}",
                 f as f64 * 8.0 / nominal

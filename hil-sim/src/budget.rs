@@ -10,7 +10,7 @@ use freedrop_firmware::onboard::Onboard;
 use freedrop_firmware::record::Record;
 use freedrop_firmware::source::{Fault, SampleSource};
 use freedrop_ground::case::{AccelLocation, Case};
-use freedrop_shared::wire::Encoding;
+use freedrop_shared::wire::{self, Encoding};
 
 /// Counts fed to the firmware from a precomputed list.
 pub struct Feed {
@@ -214,7 +214,8 @@ pub struct Budget {
     pub encoding: Encoding,
     /// Sample sets sent.
     pub sets: usize,
-    /// Bytes on the wire, framing, CRC, descriptions and events included.
+    /// Bytes on the wire from arming to the Disarmed event: framing, CRC, Descriptions and
+    /// events included.
     pub bytes: usize,
 }
 
@@ -229,7 +230,36 @@ impl Budget {
     }
 }
 
-/// Run the firmware core over `counts` and measure what it puts on the wire.
+/// Bytes of `stream` up to the end of its Disarmed event's frame: the drop's own share of the
+/// link (the Description copies the firmware sends after it go while the link is idle), or
+/// all of it without a Disarmed event.
+pub fn drop_bytes(stream: &[u8]) -> usize {
+    let mut n = 0;
+    for frame in stream.split_inclusive(|&b| b == 0) {
+        n += frame.len();
+        let mut buf = frame.to_vec();
+        let body = buf.split_last_mut().map_or(&mut [][..], |(_, b)| b);
+        if let Ok(wire::Decoded::Frame {
+            frame:
+                wire::Frame {
+                    body:
+                        wire::Body::Event(wire::Event {
+                            kind: wire::EventKind::Disarmed,
+                            ..
+                        }),
+                    ..
+                },
+            ..
+        }) = wire::decode_frame(body)
+        {
+            return n;
+        }
+    }
+    n
+}
+
+/// Run the firmware core over `counts` and measure what it puts on the wire for the drop,
+/// arming to the Disarmed event ([`drop_bytes`]).
 pub fn measure(
     counts: Vec<[i16; 9]>,
     layout: Layout,
@@ -238,7 +268,14 @@ pub fn measure(
     block_len: u16,
 ) -> Budget {
     let sets = counts.len();
-    let bytes = capture(counts, layout, rate_hz, encoding, block_len, usize::MAX).len();
+    let bytes = drop_bytes(&capture(
+        counts,
+        layout,
+        rate_hz,
+        encoding,
+        block_len,
+        usize::MAX,
+    ));
     Budget {
         rate_hz,
         encoding,

@@ -14,6 +14,7 @@
 //! - [`budget`]: the link budget, with the firmware's sampling core linked in-process.
 //! - [`channel`]: the radio link (baud rate, bit errors, release burst, dropouts).
 //! - [`remote`]: the host side of the HIL sensor port, for QEMU and board targets.
+//! - [`replay`]: the ground's replay rounds after a drop (Describe, re-blocked Replays).
 //! - [`run`]: the whole chain — simulator, sensors, firmware, link, ground — against the truth.
 //! - [`run_dir`]: a chain run's directory (truth.csv, capture.bin, decoded files, summary.json)
 //!   and its printed summary; [`truth`]: the truth as CSV.
@@ -41,6 +42,7 @@ pub mod film;
 pub mod geometry;
 pub mod limits;
 pub mod remote;
+pub mod replay;
 pub mod run;
 pub mod run_dir;
 pub mod sensors;

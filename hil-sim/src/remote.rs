@@ -9,7 +9,7 @@
 use crate::channel::{Channel, LinkSpec};
 use freedrop_ground::decode::decode_bytes;
 use freedrop_shared::hil::{self, MAX_BATCH, MAX_MESSAGE, Report, Setup, ToHost, ToTarget};
-use freedrop_shared::wire::{self, Body, Command, Encoding};
+use freedrop_shared::wire::{self, Body, Encoding};
 use std::io::{ErrorKind, Read, Write};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
@@ -343,21 +343,16 @@ where
     // replays
     let mut rounds = 0;
     let mut commands = reports.last().map_or(0, |r: &Report| r.counters.commands);
-    while spec.replay && rounds < 8 {
-        let (_, a) = decode_bytes(&link.channel.received);
-        let gaps = a.replay_requests();
-        if gaps.is_empty() {
+    while spec.replay && rounds < crate::replay::MAX_ROUNDS {
+        let (d, a) = decode_bytes(&link.channel.received);
+        let plan = a.replay_plan(&d.stats);
+        if plan.is_empty() {
             break;
         }
         let mut buf = [0u8; wire::MAX_COMMAND_FRAME];
-        let n_gaps = gaps.len() as u32;
-        for (from, count) in gaps {
-            let c = Command::Replay {
-                group: 0,
-                from: from as u32,
-                count: count as u32,
-                max_sets: 0,
-            };
+        let round = crate::replay::commands(&plan);
+        let n_gaps = round.len() as u32;
+        for c in round {
             let n = wire::encode_command(0, c, &mut buf).map_err(|e| RemoteError::Io {
                 port: "telemetry",
                 source: std::io::Error::other(e.to_string()),

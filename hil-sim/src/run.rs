@@ -14,7 +14,7 @@ use freedrop_ground::case::Case;
 use freedrop_ground::decode::decode_bytes;
 use freedrop_ground::deframe::Deframer;
 use freedrop_shared::counters::Counters;
-use freedrop_shared::wire::{Command, Encoding};
+use freedrop_shared::wire::Encoding;
 use serde::Serialize;
 
 /// Settings of a run.
@@ -185,32 +185,21 @@ pub fn run_inproc(
     };
     drain(&mut t, &mut uart, &mut channel, &mut now);
     let mut rounds = 0;
-    while cfg.replay && rounds < 8 {
-        let (_, a) = decode_bytes(&channel.received);
-        let gaps = a.replay_requests();
-        if gaps.is_empty() {
+    while cfg.replay && rounds < crate::replay::MAX_ROUNDS {
+        let (d, a) = decode_bytes(&channel.received);
+        let plan = a.replay_plan(&d.stats);
+        if plan.is_empty() {
             break;
         }
         if std::env::var_os("FREEDROP_DEBUG").is_some() {
             eprintln!(
-                "round {rounds}: {} gaps, {} sets; bytes so far {}; segments {:?} restarts {}",
-                gaps.len(),
-                gaps.iter().map(|g| g.1).sum::<u64>(),
+                "round {rounds}: {plan:?}; bytes so far {}; {}",
                 uart.sent.len(),
-                a.segments
-                    .iter()
-                    .map(|s| (s.epoch, s.span(), s.len()))
-                    .collect::<Vec<_>>(),
-                a.restarts
+                a.loss().text()
             );
         }
-        for (from, count) in gaps {
-            t.command(Command::Replay {
-                group: 0,
-                from: from as u32,
-                count: count as u32,
-                max_sets: 0,
-            });
+        for c in crate::replay::commands(&plan) {
+            t.command(c);
         }
         drain(&mut t, &mut uart, &mut channel, &mut now);
         rounds += 1;
@@ -417,6 +406,11 @@ pub struct Summary {
     pub sets_lost: u64,
     /// Sets that arrived by replay.
     pub sets_replayed: u64,
+    /// What the ground can say of the sets lost, and on what it rests (the Disarmed count, or
+    /// an estimate, or unknown).
+    pub ground_loss: String,
+    /// Every sensor group: samples sent, received, lost, replayed (group 0 is the sets).
+    pub groups: Vec<GroupSummary>,
     /// Sets the firmware could not send live (its own count).
     pub sets_unsent_live: u32,
     /// Decoded counts different from the firmware's (must be 0).
@@ -449,42 +443,105 @@ pub struct Summary {
     pub target_work: Option<TargetWork>,
 }
 
-/// Compare what the ground decoded with the truth and the firmware's counts.
+/// One sensor group of the run: what the firmware took, what the ground received and lost.
+#[derive(Clone, Debug, Serialize)]
+pub struct GroupSummary {
+    /// The group's number.
+    pub group: u8,
+    /// Its rate, samples per second.
+    pub rate_hz: u32,
+    /// Its channels.
+    pub channels: Vec<String>,
+    /// Samples the firmware took (from the sets it took, by the group sampling rule).
+    pub sent: u64,
+    /// Samples the ground decoded.
+    pub received: u64,
+    /// Samples missing after the run (sent − received: the simulator knows what was sent).
+    pub lost: u64,
+    /// Samples that arrived by replay.
+    pub replayed: u64,
+}
+
+/// The base tick at which group sample `k` of a group at `rg` was taken, under a base rate
+/// `r0` (docs/wire-format.md M1): the first n with n·rg ≥ k·r0.
+fn tick_of(k: u64, rg: u32, r0: u32) -> u64 {
+    let (rg, r0) = (u64::from(rg.max(1)), u64::from(r0.max(1)));
+    (k * r0).div_ceil(rg)
+}
+
+/// The truth of channel `c` at the instant of group sample `k` (k/rg s): between the base
+/// ticks either side, linearly (the sensor model reads a digital part's input there the same
+/// way).
+fn truth_at(truth: &[[f64; 9]], c: usize, k: u64, rg: u32, r0: u32) -> Option<f64> {
+    let n = tick_of(k, rg, r0);
+    let at = |i: u64| truth.get(usize::try_from(i).ok()?)?.get(c).copied();
+    let now = at(n)?;
+    let frac =
+        (n as f64 / f64::from(r0.max(1)) - k as f64 / f64::from(rg.max(1))) * f64::from(r0.max(1));
+    if frac <= 0.0 || n == 0 {
+        return Some(now);
+    }
+    let before = at(n - 1)?;
+    Some(now - frac * (now - before))
+}
+
+/// Compare what the ground decoded with the truth and the firmware's counts: every group's
+/// samples at their own instants.
 pub fn summarise(case: &Case, cfg: &RunConfig, out: &RunOutput) -> Summary {
     let seg = out.assembly.segments.first();
     let mut mismatches = 0u64;
     let mut acc: Vec<(usize, f64, f64, f64, usize)> = vec![(0, 0.0, 0.0, 0.0, 0); out.layout.len()];
+    let sent = u64::from(out.counters.sampled);
+    let mut groups = vec![];
     if let Some(seg) = seg {
-        for (idx, counts) in seg.iter() {
-            let Some((fw, truth)) = out
-                .sampled
-                .counts
-                .get(idx as usize)
-                .zip(out.sampled.truth.get(idx as usize))
-            else {
-                mismatches += 1;
-                continue;
-            };
-            for ((((&got, &want), ch), &truth), a) in counts
-                .iter()
-                .zip(fw.iter())
-                .zip(out.layout.iter())
-                .zip(truth.iter())
-                .zip(acc.iter_mut())
-            {
-                if got != want {
+        let r0 = seg.description.sample_rate_hz;
+        for g in &seg.groups {
+            for (k, counts) in g.iter() {
+                let n = tick_of(k, g.rate_hz, r0);
+                let Some(fw) = usize::try_from(n)
+                    .ok()
+                    .and_then(|n| out.sampled.counts.get(n))
+                else {
                     mismatches += 1;
-                }
-                let v = f64::from(ch.offset) + f64::from(ch.scale) * f64::from(got);
-                let e = v - truth;
-                a.0 += 1;
-                a.1 += e;
-                a.2 += e * e;
-                a.3 = a.3.max(e.abs());
-                if got.unsigned_abs() >= ch.saturation.unsigned_abs() {
-                    a.4 += 1;
+                    continue;
+                };
+                for (&got, &c) in counts.iter().zip(&g.channel_indices) {
+                    let (Some(&want), Some(ch), Some(a), Some(truth)) = (
+                        fw.get(c),
+                        out.layout.get(c),
+                        acc.get_mut(c),
+                        truth_at(&out.sampled.truth, c, k, g.rate_hz, r0),
+                    ) else {
+                        mismatches += 1;
+                        continue;
+                    };
+                    if got != want {
+                        mismatches += 1;
+                    }
+                    let e = ch.to_units(got) - truth;
+                    a.0 += 1;
+                    a.1 += e;
+                    a.2 += e * e;
+                    a.3 = a.3.max(e.abs());
+                    if got.unsigned_abs() >= ch.saturation.unsigned_abs() {
+                        a.4 += 1;
+                    }
                 }
             }
+            let expected = freedrop_ground::assemble::group_count(sent, g.rate_hz, r0);
+            groups.push(GroupSummary {
+                group: g.group,
+                rate_hz: g.rate_hz,
+                channels: g
+                    .channel_indices
+                    .iter()
+                    .filter_map(|&c| out.layout.get(c).map(|ch| ch.name.to_string()))
+                    .collect(),
+                sent: expected,
+                received: g.len() as u64,
+                lost: expected.saturating_sub(g.len() as u64),
+                replayed: g.replayed_sets,
+            });
         }
     }
     let drop_s = out.sampled.counts.len() as f64 / cfg.rate_hz;
@@ -512,9 +569,13 @@ pub fn summarise(case: &Case, cfg: &RunConfig, out: &RunOutput) -> Summary {
             Encoding::Other(c) => format!("encoding {c}"),
         },
         sets_sent: u64::from(out.counters.sampled),
-        sets_received: seg.map_or(0, |s| s.len() as u64),
-        sets_lost: seg.map_or(0, |s| s.gaps().iter().map(|g| g.count).sum()),
-        sets_replayed: seg.map_or(0, |s| s.replayed_sets),
+        sets_received: groups.first().map_or(0, |g| g.received),
+        // the simulator knows what was sent: a set not received is lost, whether or not the
+        // ground can tell (its own account is `ground_loss`)
+        sets_lost: sent.saturating_sub(groups.first().map_or(0, |g| g.received)),
+        sets_replayed: groups.first().map_or(0, |g| g.replayed),
+        ground_loss: out.assembly.loss().text(),
+        groups,
         sets_unsent_live: out.counters.unsent,
         count_mismatches: mismatches,
         replay_rounds: out.replay_rounds,

@@ -45,6 +45,21 @@ impl Summary {
             self.sets_replayed,
             self.count_mismatches
         );
+        for g in self.groups.iter().filter(|g| g.group > 0) {
+            out += &format!(
+                "group {} ({} at {} samples/s): {} samples sent, {} received, {} lost, {} replayed\n",
+                g.group,
+                g.channels.join(", "),
+                g.rate_hz,
+                g.sent,
+                g.received,
+                g.lost,
+                g.replayed
+            );
+        }
+        if self.sets_lost > 0 || self.ground_loss != "0 missing" {
+            out += &format!("the ground's account of the sets: {}\n", self.ground_loss);
+        }
         out += &format!(
             "link {} baud: {:.0} B/s ({:.1} %), {} bits flipped, {} burst bytes, {} dropout bytes; frames {} good, {} rejected\n",
             self.baud,
@@ -109,6 +124,8 @@ mod tests {
             sets_received: 516,
             sets_lost: 0,
             sets_replayed: 0,
+            ground_loss: "0 missing".into(),
+            groups: vec![],
             sets_unsent_live: 0,
             count_mismatches: 0,
             replay_rounds: 0,

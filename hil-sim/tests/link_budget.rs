@@ -22,7 +22,9 @@ fn ten_thousand_sets_per_second_fit_921600_baud() {
         rice.bytes_per_second()
     );
     let raw = measure(counts, layout, 10_000.0, Encoding::Raw, 64);
-    // Raw needs 18 bytes a set plus framing: it cannot fit, which is why Rice exists.
-    assert!(raw.bytes_per_set() > 18.0 && raw.bytes_per_second() > 92_160.0);
+    // Raw needs 12 bytes a set for group 0 (six channels at the set rate) and 6 bytes for
+    // each of the ADXL375's 0.32 samples a set (group 1 at 3,200 Hz), 13.92, plus framing: it
+    // cannot fit, which is why Rice exists.
+    assert!(raw.bytes_per_set() > 13.92 && raw.bytes_per_second() > 92_160.0);
     assert!(rice.bytes_per_set() < 0.45 * raw.bytes_per_set());
 }

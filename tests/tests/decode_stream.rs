@@ -100,30 +100,49 @@ fn a_firmware_restart_mid_capture_starts_a_new_segment() {
 
 #[test]
 fn a_second_sample_rate_goes_to_its_own_file() {
+    // SetRate while armed re-arms (docs/wire-format.md C1): a second epoch at 5,000 sets/s,
+    // where the ADXL375 samples in a group of its own at 3,200 Hz
     let s = stream(600, 2000, Some((300, 5000)));
     let (d, a) = decode_bytes(&s);
     assert_eq!(a.segments.len(), 2);
     assert_eq!(a.segments[0].description.sample_rate_hz, 2000);
     assert_eq!(a.segments[1].description.sample_rate_hz, 5000);
+    assert_eq!(a.segments[1].epoch, a.segments[0].epoch + 1, "a new arming");
     assert_eq!(a.segments[0].len() + a.segments[1].len(), 600);
+    assert_eq!(a.segments[0].groups.len(), 1, "at 2,000 sets/s one group");
+    let g1 = a.segments[1]
+        .group(1)
+        .expect("the ADXL375's own group at 5,000 sets/s");
+    assert_eq!(g1.rate_hz, 3200);
+    // 300 base sets at 5,000/s hold ⌊299 × 3,200 / 5,000⌋ + 1 = 192 samples of it
+    assert_eq!(g1.len(), 192);
+    assert!(a.segments.iter().all(|g| g.gaps().is_empty()));
     let dir = tempfile::tempdir().unwrap();
     write_outputs(dir.path(), "mem", &d, &a).unwrap();
+    let read = |n: &str| std::fs::read_to_string(dir.path().join(n)).unwrap();
+    assert_eq!(read("telemetry.csv").lines().count(), 301);
+    assert_eq!(read("telemetry-2.csv").lines().count(), 301);
+    let g = read("telemetry-2.g1.csv");
+    assert_eq!(g.lines().count(), 193);
     assert!(
-        dir.path().join("telemetry.csv").exists() && dir.path().join("telemetry-2.csv").exists()
+        g.starts_with("TIME,SAMPLE,GAXMBBI,GAYMBBI,GAZMBBI,"),
+        "{g:.80}"
     );
-    let t2 = std::fs::read_to_string(dir.path().join("telemetry-2.csv")).unwrap();
-    assert_eq!(t2.lines().count(), 301);
-    // TIME runs on from the release (set 10 at 2,000/s) by the firmware timer
-    let first: f64 = t2
-        .lines()
-        .nth(1)
-        .unwrap()
-        .split(',')
-        .next()
-        .unwrap()
-        .parse()
-        .unwrap();
-    assert!((first - (300.0 - 10.0) / 2000.0).abs() < 1e-3, "{first}");
+    let time = |text: &str, row: usize| -> f64 {
+        text.lines()
+            .nth(row)
+            .unwrap()
+            .split(',')
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap()
+    };
+    // the second arming has no release: TIME from its arming (S11), each group by its own
+    // index and rate
+    assert_eq!(time(&read("telemetry-2.csv"), 1), 0.0);
+    assert!((time(&read("telemetry-2.csv"), 300) - 299.0 / 5000.0).abs() < 1e-9);
+    assert!((time(&g, 192) - 191.0 / 3200.0).abs() < 1e-9);
 }
 
 #[test]

@@ -97,26 +97,33 @@ fn run_205_flags_saturation_where_the_truth_exceeds_the_range() {
     let full_scale = f64::from(ch.scale) * f64::from(ch.saturation);
     let truth: Vec<f64> = out.sampled.truth.iter().map(|t| t[0]).collect();
     let (mut compared, mut flagged_total) = (0, 0);
-    for (idx, counts) in seg.iter() {
-        let i = idx as usize;
+    // The ADXL375 is a group of its own at its 3,200 Hz output rate: sample k is the part's
+    // reading at k/3,200 s, between the base ticks either side.
+    let g1 = seg.group(1).unwrap();
+    assert_eq!((g1.rate_hz, g1.channel_indices[0]), (3200, 0));
+    for (idx, counts) in g1.iter() {
+        let at = idx as f64 * 10_000.0 / 3200.0;
+        let i = at.floor() as usize;
+        let Some(&next) = truth.get(i + 1) else {
+            continue;
+        };
+        let here = truth[i] + (at - i as f64) * (next - truth[i]);
         let flagged = counts[0].unsigned_abs() >= ch.saturation.unsigned_abs();
         flagged_total += usize::from(flagged);
-        // The part updates at 3,200 Hz and holds in between (up to 3 sample intervals at
-        // 10,000 sets/s), and its noise is 0.2 g: judge every sample but those next to a
-        // crossing of full scale or within 1 g of it.
-        let near = truth[i.saturating_sub(4)..(i + 2).min(truth.len())]
+        // Its noise is 0.2 g: judge every sample but those next to a crossing of full scale
+        // or within 1 g of it.
+        let near = truth[i.saturating_sub(4)..(i + 5).min(truth.len())]
             .iter()
-            .any(|t| (t.abs() - full_scale).signum() != (truth[i].abs() - full_scale).signum())
-            || (truth[i].abs() - full_scale).abs() < 1.0;
+            .any(|t| (t.abs() - full_scale).signum() != (here.abs() - full_scale).signum())
+            || (here.abs() - full_scale).abs() < 1.0;
         if near {
             continue;
         }
         compared += 1;
         assert_eq!(
             flagged,
-            truth[i].abs() > full_scale,
-            "set {idx}: truth {} g, count {}",
-            truth[i],
+            here.abs() > full_scale,
+            "sample {idx}: truth {here} g, count {}",
             counts[0]
         );
     }
@@ -124,7 +131,11 @@ fn run_205_flags_saturation_where_the_truth_exceeds_the_range() {
         flagged_total > 100,
         "the nose accelerometer saturates in the tumble"
     );
-    assert!(compared as f64 > 0.95 * seg.len() as f64);
+    assert!(
+        compared as f64 > 0.9 * g1.len() as f64,
+        "{compared} of {}",
+        g1.len()
+    );
     // the decoder's own flag column agrees with the counts
     let s = summarise(&case, &c, &out);
     assert_eq!(s.channels[0].saturated, flagged_total);
@@ -176,9 +187,13 @@ fn a_cases_sensor_errors_show_in_the_decoded_data() {
     let c = cfg(10_000.0, LinkSpec::default(), false);
     let out = run_inproc(&case, &c, |_, _| {}).unwrap();
     let seg = &out.assembly.segments[0];
-    let value =
-        |idx: u64, c: usize| f64::from(out.layout[c].scale) * f64::from(seg.get(idx).unwrap()[c]);
-    let idx: Vec<u64> = seg.indices().collect();
+    // the gyros and the nose accelerometers are group 0's, at the set rate
+    let g0 = seg.group(0).unwrap();
+    let value = |idx: u64, c: usize| {
+        let at = g0.channel_indices.iter().position(|&i| i == c).unwrap();
+        f64::from(out.layout[c].scale) * f64::from(g0.get(idx).unwrap()[at])
+    };
+    let idx: Vec<u64> = g0.indices().collect();
     // QBBI (channel 4): error = 0.05 + 0.02·truth + noise
     let x: Vec<f64> = idx
         .iter()
