@@ -9,6 +9,7 @@ use crate::sim::{self, SimError};
 use crate::summary::{Ranges, ranges};
 use freedrop_ground::case::ranges as case_ranges;
 use freedrop_ground::case::{Case, SensorModel, line_column};
+use freedrop_ground::reduce::groups::GroupFile;
 use freedrop_ground::reduce::{
     COLUMNS, InstrumentOptions, InstrumentRecord, MIN_SAMPLES, Phase, Reduced, reduce_telemetry,
 };
@@ -122,45 +123,52 @@ pub struct Sizing {
 /// telemetry.csv's content, from a run's decoded segment: count × scale + offset by channel
 /// name, the time from the sample index.
 pub fn telemetry_of(out: &RunOutput, rate_hz: f64) -> InstrumentRecord {
-    let mut t = InstrumentRecord {
+    let empty = InstrumentRecord {
         ga_cg: Some(Default::default()),
         ga_nose: Some(Default::default()),
         ..Default::default()
     };
     let Some(seg) = out.assembly.segments.first() else {
-        return t;
+        return empty;
     };
-    let idx = |n: &str| out.layout.iter().position(|c| c.name == n);
-    let tri = |a: [&str; 3]| [idx(a[0]), idx(a[1]), idx(a[2])];
-    let (cg, w, nose) = (
-        tri(["GAXMBBI", "GAYMBBI", "GAZMBBI"]),
-        tri(["PBBI", "QBBI", "RBBI"]),
-        tri(["GAXMBNI", "GAYMBNI", "GAZMBNI"]),
-    );
-    for (i, counts) in seg.iter() {
-        t.time.push(i as f64 / rate_hz);
-        let v = |c: Option<usize>| {
-            c.and_then(|c| {
+    // each group's columns in units at its own instants (TIME from arming: k / rate)
+    let columns = |g: &freedrop_ground::assemble::GroupData| -> Vec<(String, Vec<f64>)> {
+        g.channel_indices
+            .iter()
+            .enumerate()
+            .filter_map(|(at, &c)| {
                 let ch = out.layout.get(c)?;
-                Some(f64::from(ch.offset) + f64::from(ch.scale) * f64::from(*counts.get(c)?))
+                let v = g
+                    .iter()
+                    .map(|(_, counts)| counts.get(at).map_or(f64::NAN, |&n| ch.to_units(n)))
+                    .collect();
+                Some((ch.name.to_string(), v))
             })
-            .unwrap_or(f64::NAN)
-        };
-        if let Some(g) = t.ga_cg.as_mut() {
-            for (g, &c) in g.iter_mut().zip(cg.iter()) {
-                g.push(v(c));
+            .collect()
+    };
+    let Some(base) = seg.group(0) else {
+        return empty;
+    };
+    let time: Vec<f64> = base.indices().map(|i| i as f64 / rate_hz).collect();
+    let slower: Vec<GroupFile> = seg
+        .groups
+        .iter()
+        .filter(|g| g.group > 0)
+        .map(|g| {
+            let (names, columns): (Vec<String>, Vec<Vec<f64>>) = columns(g).into_iter().unzip();
+            GroupFile {
+                path: format!("group {}", g.group).into(),
+                names,
+                time: g
+                    .indices()
+                    .map(|k| k as f64 / f64::from(g.rate_hz.max(1)))
+                    .collect(),
+                sample: g.indices().map(|k| k as f64).collect(),
+                columns,
             }
-        }
-        for (g, &c) in t.rates.iter_mut().zip(w.iter()) {
-            g.push(v(c));
-        }
-        if let Some(g) = t.ga_nose.as_mut() {
-            for (g, &c) in g.iter_mut().zip(nose.iter()) {
-                g.push(v(c));
-            }
-        }
-    }
-    t
+        })
+        .collect();
+    InstrumentRecord::from_groups(time, columns(base), &slower).unwrap_or(empty)
 }
 
 /// RMS error of `name` over the reduction's free flight, as a share of the truth's range
@@ -172,10 +180,33 @@ pub fn rms_share(out: &RunOutput, red: &Reduced, name: &str) -> f64 {
     ) else {
         return f64::NAN;
     };
+    // each reduced row against the truth row of its instant (a row the reduction left out
+    // shifts no other)
+    let (Some(tt), Some(rt)) = (
+        out.sampled.columns.iter().position(|c| c.0 == "TIME"),
+        COLUMNS.iter().position(|c| *c == "TIME"),
+    ) else {
+        return f64::NAN;
+    };
+    let times: Vec<f64> = out
+        .sampled
+        .rows
+        .iter()
+        .map(|r| r.get(tt).copied().unwrap_or(f64::NAN))
+        .collect();
     let (mut lo, mut hi, mut s, mut n) = (f64::MAX, f64::MIN, 0.0, 0usize);
     for (k, row) in red.rows.iter().enumerate() {
-        let Some(truth) = out.sampled.rows.get(k) else {
-            break;
+        let Some(&t) = row.get(rt) else {
+            continue;
+        };
+        let j = times.partition_point(|&x| x < t - 1e-9);
+        let Some(truth) = out
+            .sampled
+            .rows
+            .get(j)
+            .filter(|_| times.get(j).is_some_and(|&x| (x - t).abs() < 1e-9))
+        else {
+            continue;
         };
         let (Some(&got), Some(&want)) = (row.get(rc), truth.get(tc)) else {
             continue;

@@ -67,85 +67,114 @@ pub fn read_telemetry(path: &Path) -> Result<InstrumentRecord, ReduceError> {
         Cells::Finite(Some(&hint)),
     )?;
     let mut cols = table.cols.into_iter();
-    let mut time = cols.next().unwrap_or_default();
+    let time = cols.next().unwrap_or_default();
     let mut by_name: Vec<(String, Vec<f64>)> = names.into_iter().zip(cols).collect();
-    // the slower groups' channels the base file lacks, at the base instants
+    // the slower groups' channels the base file lacks
+    let mut slower = vec![];
     for file in groups::group_files(path) {
         let missing: Vec<&str> = wanted
             .iter()
             .copied()
             .filter(|w| !by_name.iter().any(|(n, _)| n == w))
+            .filter(|w| {
+                !slower
+                    .iter()
+                    .any(|g: &groups::GroupFile| g.names.iter().any(|n| n == w))
+            })
             .collect();
         if missing.is_empty() {
             break;
         }
-        let g = groups::read_group(&file, &missing)?;
-        let r = groups::resample(&g, &time)?;
-        by_name.extend(g.names.iter().cloned().zip(r.columns));
+        slower.push(groups::read_group(&file, &missing)?);
     }
-    let before = time.len();
-    let keep: Vec<bool> = (0..time.len())
-        .map(|i| {
-            by_name
-                .iter()
-                .all(|(_, c)| c.get(i).is_some_and(|v| v.is_finite()))
-        })
-        .collect();
-    let kept = |v: Vec<f64>| -> Vec<f64> {
-        v.into_iter()
-            .zip(&keep)
-            .filter_map(|(x, &k)| k.then_some(x))
-            .collect()
-    };
-    time = kept(time);
-    for (_, c) in by_name.iter_mut() {
-        *c = kept(std::mem::take(c));
-    }
-    let unaligned = before - time.len();
-    let bad = |message: String| ReduceError::Input {
-        path: path.display().to_string(),
-        message,
-    };
-    check_length("samples", time.len(), MIN_SAMPLES).map_err(|e| bad(e.to_string()))?;
-    let mut take = |n: &str| -> Option<Vec<f64>> {
-        let i = by_name.iter().position(|(m, _)| m == n)?;
-        Some(by_name.swap_remove(i).1)
-    };
-    let mut triad = |names: [&str; 3]| -> Option<[Vec<f64>; 3]> {
-        let [a, b, c] = names.map(|n| take(n));
-        Some([a?, b?, c?])
-    };
-    let rates = triad(["PBBI", "QBBI", "RBBI"]);
-    let ga_cg = triad(["GAXMBBI", "GAYMBBI", "GAZMBBI"]);
-    let ga_nose = triad(["GAXMBNI", "GAYMBNI", "GAZMBNI"]);
-    let Some(rates) = rates else {
-        let gf: Option<Vec<Vec<f64>>> = GYRO_FREE_COLUMNS.iter().map(|n| take(n)).collect();
-        let Some(Ok(gf)) = gf.map(<[Vec<f64>; 6]>::try_from) else {
-            return Err(bad(format!("line 1: no column PBBI {NEEDS}")));
-        };
-        // (no gyros: the rates come from the accelerometers)
-        let zeros = vec![0.0; time.len()];
-        return Ok(InstrumentRecord {
-            rates: [zeros.clone(), zeros.clone(), zeros],
-            gyro_free: Some(gf),
-            time,
-            unaligned,
-            ..Default::default()
-        });
-    };
-    if ga_cg.is_none() && ga_nose.is_none() {
-        return Err(bad(
-            "line 1: no accelerometer triad (GAXMBBI… or GAXMBNI…)".into()
-        ));
-    }
-    Ok(InstrumentRecord {
-        time,
-        ga_cg,
-        rates,
-        ga_nose,
-        gyro_free: None,
-        unaligned,
+    by_name.retain(|(n, _)| wanted.contains(&n.as_str()));
+    InstrumentRecord::from_groups(time, by_name, &slower).map_err(|e| match e {
+        ReduceError::Input { message, path: p } if p.is_empty() => ReduceError::Input {
+            path: path.display().to_string(),
+            message,
+        },
+        e => e,
     })
+}
+
+impl InstrumentRecord {
+    /// A record from the base group's instants `time` and columns (by name), and the slower
+    /// groups' samples: those brought to the base instants ([`groups::resample`]), the base
+    /// rows where one has no value left out ([`InstrumentRecord::unaligned`]). Errors (their
+    /// `path` empty) when the columns do not make a reduction's input.
+    pub fn from_groups(
+        mut time: Vec<f64>,
+        mut by_name: Vec<(String, Vec<f64>)>,
+        slower: &[groups::GroupFile],
+    ) -> Result<InstrumentRecord, ReduceError> {
+        for g in slower {
+            let r = groups::resample(g, &time)?;
+            by_name.extend(g.names.iter().cloned().zip(r.columns));
+        }
+        let before = time.len();
+        let keep: Vec<bool> = (0..time.len())
+            .map(|i| {
+                by_name
+                    .iter()
+                    .all(|(_, c)| c.get(i).is_some_and(|v| v.is_finite()))
+            })
+            .collect();
+        let kept = |v: Vec<f64>| -> Vec<f64> {
+            v.into_iter()
+                .zip(&keep)
+                .filter_map(|(x, &k)| k.then_some(x))
+                .collect()
+        };
+        time = kept(time);
+        for (_, c) in by_name.iter_mut() {
+            *c = kept(std::mem::take(c));
+        }
+        let unaligned = before - time.len();
+        let bad = |message: String| ReduceError::Input {
+            path: String::new(),
+            message,
+        };
+        check_length("samples", time.len(), MIN_SAMPLES).map_err(|e| bad(e.to_string()))?;
+        let mut take = |n: &str| -> Option<Vec<f64>> {
+            let i = by_name.iter().position(|(m, _)| m == n)?;
+            Some(by_name.swap_remove(i).1)
+        };
+        let mut triad = |names: [&str; 3]| -> Option<[Vec<f64>; 3]> {
+            let [a, b, c] = names.map(|n| take(n));
+            Some([a?, b?, c?])
+        };
+        let rates = triad(["PBBI", "QBBI", "RBBI"]);
+        let ga_cg = triad(["GAXMBBI", "GAYMBBI", "GAZMBBI"]);
+        let ga_nose = triad(["GAXMBNI", "GAYMBNI", "GAZMBNI"]);
+        let Some(rates) = rates else {
+            let gf: Option<Vec<Vec<f64>>> = GYRO_FREE_COLUMNS.iter().map(|n| take(n)).collect();
+            let Some(Ok(gf)) = gf.map(<[Vec<f64>; 6]>::try_from) else {
+                return Err(bad(format!("line 1: no column PBBI {NEEDS}")));
+            };
+            // (no gyros: the rates come from the accelerometers)
+            let zeros = vec![0.0; time.len()];
+            return Ok(InstrumentRecord {
+                rates: [zeros.clone(), zeros.clone(), zeros],
+                gyro_free: Some(gf),
+                time,
+                unaligned,
+                ..Default::default()
+            });
+        };
+        if ga_cg.is_none() && ga_nose.is_none() {
+            return Err(bad(
+                "line 1: no accelerometer triad (GAXMBBI… or GAXMBNI…)".into()
+            ));
+        }
+        Ok(InstrumentRecord {
+            time,
+            ga_cg,
+            rates,
+            ga_nose,
+            gyro_free: None,
+            unaligned,
+        })
+    }
 }
 
 /// Check telemetry against the case through `link.json` beside it (written by `freedrop
