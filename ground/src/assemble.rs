@@ -859,13 +859,15 @@ impl Assembly {
                     let rate = segs.first().map_or(0, |s| s.description.sample_rate_hz);
                     let est = self
                         .epoch_time_us(*e)
-                        .map(|t| (t as f64 * 1e-6 * f64::from(rate)).floor() as u64);
+                        .map(|t| (t as f64 * 1e-6 * f64::from(rate)).floor() as u64)
+                        // an estimate short of what arrived says nothing
+                        .filter(|&x| x > received + missing);
                     l.basis = l.basis.max(if est.is_some() {
                         LossBasis::Estimated
                     } else {
                         LossBasis::AtLeast
                     });
-                    est.map(|x| x.max(received + missing))
+                    est
                 }
             };
             l.expected = l.expected.zip(expected).map(|(a, b)| a + b);
@@ -1042,17 +1044,13 @@ impl Loss {
     pub fn text(&self) -> String {
         let mut s = match self.basis {
             LossBasis::Disarmed => format!("{} missing", self.missing),
-            LossBasis::Estimated => match self.expected {
-                Some(e) => format!(
-                    "{} missing up to the last received, about {} missing in all (no Disarmed event: {} sets estimated from the rate and the firmware clock)",
-                    self.missing,
-                    e.saturating_sub(self.received),
-                    e
-                ),
-                None => format!("at least {} missing (no Disarmed event)", self.missing),
-            },
+            LossBasis::Estimated => format!(
+                "at least {} missing (no Disarmed event; the rate × the firmware clock suggest about {} in all)",
+                self.missing,
+                self.expected.unwrap_or(0).saturating_sub(self.received)
+            ),
             LossBasis::AtLeast => format!(
-                "at least {} missing (the end of sampling unknown)",
+                "at least {} missing (no Disarmed event: the end of sampling unknown)",
                 self.missing
             ),
             LossBasis::Unknown => {

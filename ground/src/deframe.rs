@@ -864,41 +864,80 @@ impl Deframer {
     }
 }
 
+/// The decoded first byte of a frame starting at `piece[i]` (its version): the byte after the
+/// first code if that code is above 1 (a code of 1 decodes to 0x00).
+fn version_at(piece: &[u8], i: usize) -> u8 {
+    match piece.get(i) {
+        Some(&c) if c > 1 => piece.get(i + 1).copied().unwrap_or(0),
+        _ => 0,
+    }
+}
+
+fn plausible_version(v: u8) -> bool {
+    v == wire::VERSION || v == v1::VERSION
+}
+
+/// Most full frame decodes S4 TAIL tries in one piece (after the cheap checks): bounds the
+/// work on hostile input (a piece of 0x02 bytes has thousands of candidate starts).
+pub const MAX_TAIL_TRIES: usize = 64;
+
 /// S4 HEAD: along the COBS code chain from byte 0, the first position p (1 ≤ p < len) at which
-/// bytes `[0, p)` are a valid frame.
+/// bytes `[0, p)` are a valid frame. The chain's bytes are decoded once, the CRC of each
+/// candidate's body carried along (linear in the piece); a full decode only where it matches.
 fn head_frame(piece: &[u8]) -> Option<(usize, Parsed)> {
-    // The decoded frame's first byte is its version, the same for every p: byte 1 if the first
-    // code is above 1 (a code of 1 decodes to a 0x00 first).
-    let code0 = usize::from(*piece.first()?);
-    let version = if code0 > 1 { *piece.get(1)? } else { 0 };
-    if version != wire::VERSION && version != v1::VERSION {
+    if !plausible_version(version_at(piece, 0)) {
         return None;
     }
+    // decoded bytes of the blocks so far, each block's implied 0x00 after it (code < 0xFF)
+    let mut decoded: Vec<u8> = Vec::with_capacity(piece.len());
+    let mut digest = wire::CRC.digest();
+    let mut fed = 0usize;
     let mut p = 0usize;
     loop {
         let code = usize::from(*piece.get(p)?);
         if code == 0 {
             return None;
         }
-        p += code;
-        if p >= piece.len() || p >= MAX_FRAME {
+        decoded.extend_from_slice(piece.get(p + 1..p + code)?);
+        let end = p + code;
+        if end >= piece.len() || end >= MAX_FRAME {
             return None;
         }
-        if let Some(head) = piece.get(..p)
-            && let Ok(parsed) = decode_piece(head)
-        {
-            return Some((p, parsed));
+        // a frame ending here: its decoded bytes are `decoded` (no trailing zero)
+        let n = decoded.len();
+        if n >= 5 {
+            let body_end = n - 4;
+            if let Some(more) = decoded.get(fed..body_end) {
+                digest.update(more);
+                fed = body_end;
+            }
+            let crc = decoded
+                .get(body_end..n)
+                .and_then(|c| <[u8; 4]>::try_from(c).ok())
+                .map(u32::from_le_bytes);
+            if crc == Some(digest.clone().finalize())
+                && let Some(head) = piece.get(..end)
+                && let Ok(parsed) = decode_piece(head)
+            {
+                return Some((end, parsed));
+            }
         }
+        if code < 0xFF {
+            decoded.push(0);
+        }
+        p = end;
     }
 }
 
 /// S4 TAIL: the smallest start i ≥ 1 (and ≥ len − MAX_FRAME) whose code chain lands exactly on
-/// the end and whose bytes to the end are a valid frame.
+/// the end and whose bytes to the end are a valid frame (at most [`MAX_TAIL_TRIES`] decodes).
 fn tail_frame(piece: &[u8]) -> Option<(usize, Parsed)> {
     let lands = lands_on_end(piece);
     let lo = piece.len().saturating_sub(MAX_FRAME - 1).max(1);
     (lo..piece.len())
         .filter(|&i| lands.get(i).copied().unwrap_or(false))
+        .filter(|&i| plausible_version(version_at(piece, i)))
+        .take(MAX_TAIL_TRIES)
         .find_map(|i| Some((i, decode_piece(piece.get(i..)?).ok()?)))
 }
 
