@@ -161,9 +161,14 @@ pub fn open_source(source: &str) -> Result<Box<dyn Read>, DecodeError> {
         s.set_nodelay(true).map_err(err)?;
         Ok(Box::new(s))
     } else {
-        let f = std::fs::File::open(source).map_err(err)?;
+        let mut f = std::fs::File::open(source).map_err(err)?;
         if f.metadata().map_err(err)?.is_dir() {
-            return Err(err(std::io::Error::other("is a directory")));
+            // the system's own words for it (reading a directory fails)
+            let e = f
+                .read(&mut [0u8; 1])
+                .err()
+                .unwrap_or_else(|| std::io::Error::other("is a directory"));
+            return Err(err(e));
         }
         Ok(Box::new(f))
     }
@@ -761,6 +766,9 @@ pub fn decode_to_dir_with(
         let hint = match d.stats.rejected.get("version") {
             Some(n) => format!(" ({n} frames of an unsupported wire-format version)"),
             None if d.stats.bytes == 0 => " (it is empty)".to_string(),
+            None if d.stats.frames_bad == 0 && d.stats.idle_bytes == d.stats.bytes => {
+                " (only 0x00 idle fill)".to_string()
+            }
             None if !d.seen_delimiter() => " (no 0x00 frame delimiter at all)".to_string(),
             None => format!(
                 " ({} pieces rejected: {:?}{})",

@@ -261,5 +261,5 @@ fn sets_whose_description_was_lost_are_not_silently_dropped() {
     freedrop()
         .run(["decode", &cap, "--out", &out])
         .fails(2)
-        .says("sample sets arrived without a self-description (it was lost before them), so none can be put into units");
+        .says("sample sets arrived without a self-description (it was lost;");
 }

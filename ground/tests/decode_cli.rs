@@ -43,7 +43,8 @@ fn decodes_into_engineering_units() {
     );
     let link: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("link.json")).unwrap()).unwrap();
-    assert_eq!(link["frames_good"], 13);
+    assert_eq!(link["frames_good"], 14);
+    assert_eq!(link["ended"], serde_json::Value::Null);
     assert_eq!(link["frames_bad"], 0);
     assert_eq!(link["complete"], true);
     assert_eq!(link["segments"][0]["sets"], 100);
@@ -138,16 +139,17 @@ fn bad_input() {
         2,
         "/no/such/capture.bin",
     );
-    // unknown version: every frame re-made with version 2
-    let v2: Vec<u8> = {
+    // unknown version: every frame re-made with version 3
+    let v3: Vec<u8> = {
         let mut raw = vec![0u8; 64];
         let body = postcard::to_slice(
             &Frame {
-                version: 2,
+                version: 3,
                 seq: 0,
                 time_us: 0,
                 body: Body::Event(Event {
                     sample: 0,
+                    replay: false,
                     kind: EventKind::Armed,
                 }),
             },
@@ -165,7 +167,7 @@ fn bad_input() {
     };
     fails(
         &["decode", "-", "--out", o],
-        Some(&v2),
+        Some(&v3),
         2,
         "unsupported wire-format version",
     );

@@ -73,7 +73,7 @@ fn a_pty_carries_a_capture_into_listen() {
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("cap.listen.json")).unwrap())
             .unwrap();
-    assert_eq!(summary["frames_good"], 13);
+    assert_eq!(summary["frames_good"], 14);
     assert_eq!(summary["sets"], 100);
     drop(pty.slave);
 }

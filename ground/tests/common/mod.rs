@@ -2,7 +2,7 @@
 #![allow(dead_code)]
 use freedrop_shared::wire::{
     self, Axis, Body, Channel, Description, Encoding, Event, EventKind, FirmwareVersion, Frame,
-    SampleBlock, SensorKind, VERSION,
+    Group, SampleBlock, SensorKind, VERSION,
 };
 
 pub fn frame(seq: u32, time_us: u64, body: Body<'_>) -> Vec<u8> {
@@ -22,7 +22,8 @@ pub fn frame(seq: u32, time_us: u64, body: Body<'_>) -> Vec<u8> {
 }
 
 /// Two channels (QBBI, GAZMBNI) at 1,000 sets/s: description, armed, 10 blocks of 10 sets
-/// (QBBI counts = set index, GAZMBNI = −index), release at set 30.
+/// (QBBI counts = set index, GAZMBNI = −index), release at set 30, disarmed after 100 sets:
+/// 14 frames.
 pub fn capture() -> Vec<u8> {
     capture_described(1000, 0.5)
 }
@@ -35,6 +36,7 @@ pub fn capture_described(sample_rate_hz: u32, qbbi_scale: f32) -> Vec<u8> {
         part: "TEST",
         kind,
         axis,
+        group: 0,
         location: [0.5, 0.0, 0.0],
         range: 100.0,
         scale,
@@ -54,17 +56,23 @@ pub fn capture_described(sample_rate_hz: u32, qbbi_scale: f32) -> Vec<u8> {
             patch: 3,
         },
         model_id: "M",
-        sample_rate_hz,
-        block_len: 10,
         encoding: Encoding::Rice,
+        groups: [Group {
+            rate_hz: sample_rate_hz,
+            block_len: 10,
+        }]
+        .into_iter()
+        .collect(),
         channels,
     };
+    let id = d.id().unwrap();
     let mut out = frame(0, 0, Body::Description(d));
     out.extend(frame(
         1,
         0,
         Body::Event(Event {
             sample: 0,
+            replay: false,
             kind: EventKind::Armed,
         }),
     ));
@@ -76,6 +84,7 @@ pub fn capture_described(sample_rate_hz: u32, qbbi_scale: f32) -> Vec<u8> {
                 30_000,
                 Body::Event(Event {
                     sample: 30,
+                    replay: false,
                     kind: EventKind::Release,
                 }),
             ));
@@ -93,6 +102,8 @@ pub fn capture_described(sample_rate_hz: u32, qbbi_scale: f32) -> Vec<u8> {
             seq,
             u64::from(b) * 10_000,
             Body::Samples(SampleBlock {
+                description: id,
+                group: 0,
                 first_sample: b * 10,
                 sets: 10,
                 channels: 2,
@@ -105,5 +116,14 @@ pub fn capture_described(sample_rate_hz: u32, qbbi_scale: f32) -> Vec<u8> {
         ));
         seq += 1;
     }
+    out.extend(frame(
+        seq,
+        100_000,
+        Body::Event(Event {
+            sample: 100,
+            replay: false,
+            kind: EventKind::Disarmed,
+        }),
+    ));
     out
 }
