@@ -134,7 +134,8 @@ impl InstrumentRecord {
             path: String::new(),
             message,
         };
-        check_length("samples", time.len(), MIN_SAMPLES).map_err(|e| bad(e.to_string()))?;
+        let enough =
+            |n: usize| check_length("samples", n, MIN_SAMPLES).map_err(|e| bad(e.to_string()));
         let mut take = |n: &str| -> Option<Vec<f64>> {
             let i = by_name.iter().position(|(m, _)| m == n)?;
             Some(by_name.swap_remove(i).1)
@@ -151,6 +152,7 @@ impl InstrumentRecord {
             let Some(Ok(gf)) = gf.map(<[Vec<f64>; 6]>::try_from) else {
                 return Err(bad(format!("line 1: no column PBBI {NEEDS}")));
             };
+            enough(time.len())?;
             // (no gyros: the rates come from the accelerometers)
             let zeros = vec![0.0; time.len()];
             return Ok(InstrumentRecord {
@@ -166,6 +168,7 @@ impl InstrumentRecord {
                 "line 1: no accelerometer triad (GAXMBBI… or GAXMBNI…)".into()
             ));
         }
+        enough(time.len())?;
         Ok(InstrumentRecord {
             time,
             ga_cg,
