@@ -278,25 +278,40 @@ pub fn all() -> Vec<Vector> {
     });
     out.push(Vector {
         name: "cut-tail",
-        about: "The clean-rice capture cut 7 bytes before its end, inside the Disarmed frame: the last piece is a trailing partial, the capture is not complete (S3, S12).",
+        about: "The clean-rice capture cut in the middle of its Disarmed frame: the last piece is a trailing partial, the capture is truncated and ends without a Disarmed event, so the sets after the last one received are of unknown number (S3, S12).",
         bytes: {
             let b = rice().stream(|b| b);
-            b[..b.len().saturating_sub(7)].to_vec()
+            let mut at = 0;
+            let mut cut = b.len();
+            for (f, k) in frames(&b) {
+                if k == Kind::Event("Disarmed".into()) {
+                    cut = at + f.len() / 2;
+                    break;
+                }
+                at += f.len();
+            }
+            b[..cut].to_vec()
         },
     });
     out.push(Vector {
         name: "leading-partial",
-        about: "The clean-rice capture begun 9 bytes into its first frame (the Description): the first piece is a leading partial, and the sets are held until the next Description, 20 ms after the release (S1, S8).",
+        about: "The clean-rice capture begun 9 bytes into its first frame (the Description): the first piece is a leading partial, and the sets are held until the next Description, one of the copies after the Disarmed event (S1, S8).",
         bytes: rice().stream(|b| b).get(9..).unwrap_or_default().to_vec(),
     });
     out.push(Vector {
         name: "unknown-type",
-        about: "The clean-rice capture with what a later version may send: a frame of type 9, an event of kind 20, and a sample frame with three bytes appended to its body — skipped and counted, skipped and counted, decoded with its extra bytes ignored (§3.5, §9).",
+        about: "The clean-rice capture with what a later version may send: a sample frame with three bytes appended to its body (decoded, the extra bytes ignored and counted), and at the end a frame of type 9 and an event of kind 20, numbered on (skipped and counted) (§3.6, §9).",
         bytes: {
             let fs = frames(&rice().stream(|b| b));
             let mut out = vec![];
             let mut extended = false;
-            for (i, (f, k)) in fs.into_iter().enumerate() {
+            let mut last_seq = 0u32;
+            for (f, k) in fs {
+                if let Some(body) = body_of(&f)
+                    && let Ok(((_, seq), _)) = postcard::take_from_bytes::<(u8, u32)>(&body)
+                {
+                    last_seq = seq;
+                }
                 match (&k, extended) {
                     (Kind::Samples(..), false) => {
                         extended = true;
@@ -306,13 +321,20 @@ pub fn all() -> Vec<Vector> {
                     }
                     _ => out.push(f),
                 }
-                if i == 2 {
-                    // version 2, seq 1000, time 5: frame type 9 with two bytes
-                    out.push(frame_of(&[0x02, 0xE8, 0x07, 0x05, 0x09, 0x11, 0x22]));
-                    // an event of kind 20 at sample 12, live, with a byte of its own
-                    out.push(frame_of(&[0x02, 0xE9, 0x07, 0x05, 0x02, 0x0C, 0x00, 0x14, 0x01]));
-                }
             }
+            // the two frames a later firmware sends next, numbered on: version 2, time 5, a
+            // frame of type 9 with two bytes, then an event of kind 20 at sample 12, live,
+            // with a byte of its own
+            let seq = |n: u32| {
+                let mut v = [0u8; 5];
+                postcard::to_slice(&n, &mut v).map(|b| b.to_vec()).unwrap_or_default()
+            };
+            out.push(frame_of(
+                &[&[0x02][..], &seq(last_seq + 1), &[0x05, 0x09, 0x11, 0x22]].concat(),
+            ));
+            out.push(frame_of(
+                &[&[0x02][..], &seq(last_seq + 2), &[0x05, 0x02, 0x0C, 0x00, 0x14, 0x01]].concat(),
+            ));
             join(out)
         },
     });
