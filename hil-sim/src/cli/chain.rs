@@ -73,8 +73,9 @@ pub struct RunArgs {
     /// Block encoding.
     #[arg(long, value_enum, default_value = "compressed")]
     pub encoding: EncodingArg,
-    /// Sample sets per block.
-    #[arg(long, default_value = "64", value_parser = clap::value_parser!(u16).range(1..=128))]
+    /// Base-group sample sets per block (1 to 128; the board build's 128 is 12.8 ms at 10,000
+    /// sets/s — a slower group's blocks are at most as long in time).
+    #[arg(long, default_value = "128", value_parser = clap::value_parser!(u16).range(1..=128))]
     pub block: u16,
     /// Link baud rate (9600 to 12000000).
     #[arg(long, default_value = "921600", value_parser = clap::value_parser!(u32).range(i64::from(MIN_BAUD)..=i64::from(MAX_BAUD)))]
