@@ -1,5 +1,6 @@
-//! Link budget of the nine-channel tank on run 204 (issue #4): bytes on the wire per sample
-//! set at 2,000 and 10,000 sets/s, raw and compressed, against a 921,600-baud link
+//! Link budget of the nine-channel tank on run 204 (issues #4, #14): bytes on the wire per
+//! sample set at 2,000 and 10,000 sets/s, raw and compressed, blocks of 64 and 128, against a
+//! 921,600-baud link
 //! (92,160 B/s: 8N1 framing, 10 bits a byte).
 //!
 //!     cargo run --release -p freedrop-hil --example link_budget
@@ -14,17 +15,23 @@ fn main() {
     let layout = layout_for(&case);
     let link = 92_160.0;
     println!(
-        "run 204, 9 channels, blocks of 64 sets, {} s of drop",
+        "run 204, 9 channels, {} s of drop, arming to the Disarmed event",
         case.simulation.duration
     );
-    println!("RATE    ENCODING  BYTES/SET  BYTES/S    OF 921,600 BAUD");
+    println!("RATE    BLOCK  ENCODING  BYTES/SET  BYTES/S    OF 921,600 BAUD");
     for rate in [2_000.0, 10_000.0] {
         let counts = sensor_counts(&case, &layout, rate, 204).expect("simulate");
-        for enc in [Encoding::Raw, Encoding::Rice] {
-            let b = measure(counts.clone(), layout.clone(), rate, enc, 64);
+        for (block, enc) in [
+            (64, Encoding::Raw),
+            (64, Encoding::Rice),
+            (128, Encoding::Raw),
+            (128, Encoding::Rice),
+        ] {
+            let b = measure(counts.clone(), layout.clone(), rate, enc, block);
             println!(
-                "{:<7} {:<9} {:<10.2} {:<10.0} {:.1} %",
+                "{:<7} {:<6} {:<9} {:<10.2} {:<10.0} {:.1} %",
                 rate,
+                block,
                 format!("{enc:?}"),
                 b.bytes_per_set(),
                 b.bytes_per_second(),

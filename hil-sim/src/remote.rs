@@ -24,7 +24,7 @@ pub struct RemoteSpec {
     pub release_at: Option<u32>,
     /// The link model applied to the telemetry as it arrives.
     pub link: LinkSpec,
-    /// After the run, ask for replays of every gap (up to eight rounds).
+    /// After the run, ask for replays of every gap ([`crate::replay`]: up to 40 rounds).
     pub replay: bool,
     /// How long the target may stay silent, s.
     pub timeout_s: f64,

@@ -7,7 +7,7 @@ use freedrop_ground::assemble::ReplayPlan;
 use freedrop_shared::wire::Command;
 
 /// Most replay rounds after a drop (a round: the plan's commands, then the link drained).
-pub const MAX_ROUNDS: u32 = 24;
+pub const MAX_ROUNDS: u32 = 40;
 
 /// Bytes of a nine-channel Description frame on the wire (449): what a copy must survive.
 pub const DESCRIPTION_BYTES: f64 = 449.0;

@@ -28,7 +28,8 @@ pub struct RunConfig {
     pub block_len: u16,
     /// The link.
     pub link: LinkSpec,
-    /// After the drop, ask the firmware to replay every gap (up to eight rounds).
+    /// After the drop, ask the firmware to replay every gap ([`crate::replay`]: up to 40
+    /// rounds).
     pub replay: bool,
     /// Seed of the sensor noise.
     pub seed: u64,
