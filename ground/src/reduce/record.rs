@@ -141,7 +141,7 @@ impl InstrumentRecord {
             Some(by_name.swap_remove(i).1)
         };
         let mut triad = |names: [&str; 3]| -> Option<[Vec<f64>; 3]> {
-            let [a, b, c] = names.map(|n| take(n));
+            let [a, b, c] = names.map(&mut take);
             Some([a?, b?, c?])
         };
         let rates = triad(["PBBI", "QBBI", "RBBI"]);
