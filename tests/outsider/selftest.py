@@ -1,0 +1,177 @@
+#!/usr/bin/env python3
+"""Hand-made frames, built per docs/wire-format.md with zlib.crc32 and our own COBS, run
+through decode.py.  python3 tests/outsider/selftest.py  (exit 0: all checks hold)."""
+
+import json
+import os
+import struct
+import sys
+import tempfile
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import decode as D  # noqa: E402
+
+
+def varint(v):
+    out = bytearray()
+    while True:
+        b = v & 0x7F
+        v >>= 7
+        if v:
+            out.append(b | 0x80)
+        else:
+            out.append(b)
+            return bytes(out)
+
+
+def zz16(n):
+    return varint(((n << 1) ^ (n >> 15)) & 0xFFFF)
+
+
+def s(text):
+    b = text.encode()
+    return varint(len(b)) + b
+
+
+def f32(x):
+    return struct.pack("<f", x)
+
+
+def wire(body):
+    return D.cobs_encode(body + struct.pack("<I", D.crc32(body))) + b"\x00"
+
+
+def header(seq, t, ftype, version=2):
+    return bytes([version]) + varint(seq) + varint(t) + varint(ftype)
+
+
+def description(groups, channels, extra=b""):
+    b = bytes([0, 1, 0]) + s("TEST") + varint(0)
+    b += varint(len(groups)) + b"".join(varint(r) + varint(bl) for r, bl in groups)
+    b += varint(len(channels))
+    for name, g, scale in channels:
+        b += s(name) + s("PART") + varint(0) + varint(0) + bytes([g])
+        b += f32(0) * 3 + f32(100.0) + f32(scale) + f32(0.0) + zz16(30000)
+    return b + extra
+
+
+def samples(did, group, first, rows, replay=False, encoding=0, payload=None):
+    n, c = len(rows), len(rows[0])
+    data = b"".join(struct.pack("<h", v) for r in rows for v in r) if payload is None else payload
+    return (struct.pack("<I", did) + bytes([group]) + varint(first) + varint(n) + bytes([c])
+            + varint(encoding) + varint(0) + varint(0) + bytes([1 if replay else 0])
+            + varint(len(data)) + data)
+
+
+def event(sample, kind, fields=b"", replay=False):
+    return varint(sample) + bytes([1 if replay else 0]) + varint(kind) + fields
+
+
+def run(stream):
+    with tempfile.TemporaryDirectory() as tmp:
+        cap = os.path.join(tmp, "capture.bin")
+        with open(cap, "wb") as fh:
+            fh.write(stream)
+        out = os.path.join(tmp, "out")
+        D.main([cap, "--out", out])
+        res = {}
+        for f in os.listdir(out):
+            with open(os.path.join(out, f)) as fh:
+                res[f] = json.load(fh) if f.endswith(".json") else fh.read()
+        return res
+
+
+fails = 0
+
+
+def check(what, cond):
+    global fails
+    print(("ok   " if cond else "FAIL ") + what)
+    if not cond:
+        fails += 1
+
+
+# §7 examples
+check("7.1 event frame", wire(bytes.fromhex("0205AC0202070001")) ==
+      bytes.fromhex("07 02 05 AC 02 02 07 06 01 DE 9B 60 B9 00"))
+check("7.3 rice channel", D.decode_rice(bytes.fromhex("41 00 64 CC E0"), 4, 1) ==
+      [[100], [102], [104], [107]])
+check("A6 v1 event", wire(bytes.fromhex("01 05 AC 02 02 07 01")) ==
+      bytes.fromhex("0C 01 05 AC 02 02 07 01 5A 8D CA 4F 00"))
+
+# a two-group run: r0 = 10,000, r1 = 3,200 (M4)
+desc = description([(10000, 256), (3200, 256)], [("A", 0, 0.5), ("B", 0, 0.25), ("C", 1, 1.0)])
+did = D.crc32(desc)
+N0 = 516
+N1 = (N0 - 1) * 3200 // 10000 + 1
+check("M4 516 base sets hold 165 group-1 samples", N1 == 165)
+frames = [header(0, 0, 0) + desc, header(1, 0, 2) + event(0, 0), header(2, 0, 2) + event(10, 1)]
+seq = 3
+for first in range(0, N0, 256):
+    n = min(256, N0 - first)
+    frames.append(header(seq, first * 100, 1) + samples(did, 0, first, [[i, -i] for i in range(first, first + n)]))
+    seq += 1
+frames.append(header(seq, 0, 1) + samples(did, 1, 0, [[k] for k in range(100)]))
+seq += 1
+# group-1 samples 120..164 only: 100..119 lost
+frames.append(header(seq, 0, 1) + samples(did, 1, 120, [[k] for k in range(120, N1)]))
+seq += 1
+frames.append(header(seq, 0, 2) + event(N0, 8))
+stream = b"".join(wire(f) for f in frames)
+r = run(stream)
+lk = r["link.json"]
+check("clean: complete, disarmed", lk["complete"] and lk["ended"] == "disarmed")
+check("clean: files", sorted(r) == ["events.csv", "link.json", "telemetry.csv", "telemetry.g1.csv"])
+g1 = lk["segments"][0]["groups"][1]
+check("clean: group-1 gap 100..119", [(x["from"], x["to"]) for x in g1["sample_gaps"]] == [(100, 119)])
+row = r["telemetry.g1.csv"].splitlines()[1]
+check("clean: group-1 TIME k/r1 - R/r0", row.startswith("-0.0010000,0,0,0"))
+check("clean: group-0 row", r["telemetry.csv"].splitlines()[12] == "0.0001000,11,5.5,-2.75,0,0")
+check("clean: bytes accounted", lk["bytes"] == len(stream) and lk["frames_good"] == len(frames))
+
+# S4a HEAD: the delimiter after frame 1 corrupted into 0x55
+w = [wire(f) for f in frames]
+bad = bytearray(b"".join(w))
+pos = len(w[0]) + len(w[1]) - 1
+bad[pos] = 0x55
+r = run(bytes(bad))
+lk = r["link.json"]
+check("HEAD: one recovered, none rejected, 1 byte skipped",
+      lk["frames_recovered"] == 1 and lk["frames_bad"] == 0 and lk["bytes_skipped"] == 1
+      and lk["frames_good"] == len(frames) - 0)
+
+# S4b TAIL: the first byte of frame 2's piece corrupted: frames 1 and 2 run together ->
+# corrupt the delimiter after frame 1 AND a byte inside frame 1 so HEAD fails
+bad = bytearray(b"".join(w))
+bad[len(w[0]) + len(w[1]) - 3] ^= 0x40  # a CRC byte of frame 1 (its CRC fails)
+bad[len(w[0]) + len(w[1]) - 1] = 0x55
+r = run(bytes(bad))
+lk = r["link.json"]
+check("TAIL: frame 2 recovered, frame 1's bytes rejected with the piece's reason",
+      lk["frames_recovered"] == 1 and lk["rejected"] == {"cobs": 1}  # R: the merged piece's own reason (F5 #2)
+      and lk["bytes_skipped"] == len(w[1]) and lk["frames_good"] == len(frames) - 1)
+
+# S1 leading partial and S3 trailing partial
+st = b"".join(w)
+cut = st[5:-3]
+r = run(cut)
+lk = r["link.json"]
+check("S1/S3: leading_partial and trailing_partial, truncated",
+      lk["rejected"] == {"leading_partial": 1, "trailing_partial": 1} and lk["ended"] == "truncated"
+      and lk["complete"] is False and lk["truncated_at"] == len(cut) - (len(w[-1]) - 3))
+check("S8: blocks of a lost Description held, undescribed",
+      lk["undescribed_sets"] == N0 + 100 + (N1 - 120) and lk["segments"] == [])
+
+# S8 held until a later Description; G1 appended fields; G2 unknown frame type / kind
+frames2 = frames[1:] + [frames[0]]
+frames2.insert(2, header(99, 0, 9) + b"\x01\x02")   # unknown frame type 9 (a seq gap)
+frames2.insert(3, header(100, 0, 2) + event(0, 12, b"\xff"))  # unknown event kind 12
+r = run(b"".join(wire(f) for f in frames2))
+lk = r["link.json"]
+check("S8 held then placed", lk["undescribed_sets"] == 0 and lk["segments"][0]["sets"] == N0)
+check("G2 unknown counted", lk["unknown_frames"]["frame_type"] == {"9": 1}
+      and lk["unknown_frames"]["event_kind"] == {"12": 1})
+check("S6: restarts at seq 100 -> 3 and at the late Description (seq 0)", lk["firmware_restarts"] == 2)
+
+print("%d failed" % fails)
+sys.exit(1 if fails else 0)
