@@ -173,5 +173,78 @@ check("G2 unknown counted", lk["unknown_frames"]["frame_type"] == {"9": 1}
       and lk["unknown_frames"]["event_kind"] == {"12": 1})
 check("S6: restarts at seq 100 -> 3 and at the late Description (seq 0)", lk["firmware_restarts"] == 2)
 
+
+# R3: a Rice encoder written from the spec, round-tripped through decode_rice
+class Bits:
+    def __init__(self):
+        self.bits = []
+
+    def put(self, v, n):
+        self.bits += [(v >> (n - 1 - i)) & 1 for i in range(n)]
+
+    def align(self):
+        while len(self.bits) % 8:
+            self.bits.append(0)
+
+    def bytes(self):
+        self.align()
+        return bytes(int("".join(map(str, self.bits[i:i + 8])), 2) for i in range(0, len(self.bits), 8))
+
+
+def rice_channel(bw, xs, p, k):
+    bw.align()
+    bw.put((p << 6) | k, 8)
+    for x in xs[:p]:
+        bw.put(x & 0xFFFF, 16)
+    for n in range(p, len(xs)):
+        pred = [0, xs[n - 1] if n >= 1 else 0,
+                2 * xs[n - 1] - xs[n - 2] if n >= 2 else 0,
+                3 * xs[n - 1] - 3 * xs[n - 2] + xs[n - 3] if n >= 3 else 0][p]
+        e = xs[n] - pred
+        u = (e << 1) if e >= 0 else ((-e) << 1) - 1
+        q = u >> k
+        if q < 16:
+            bw.put((1 << (q + 1)) - 2, q + 1)  # q ones then a zero
+            bw.put(u & ((1 << k) - 1), k)
+        else:
+            bw.put(0xFFFF, 16)
+            bw.put(u, 20)
+
+
+import random  # noqa: E402
+rng = random.Random(7)
+ok = True
+for trial in range(300):
+    n = rng.randint(1, 40)
+    c = rng.randint(1, 4)
+    chans, bw = [], Bits()
+    for ch in range(c):
+        base = rng.randint(-30000, 30000)
+        xs = [max(-32768, min(32767, base + int(rng.gauss(0, rng.choice([1, 30, 3000]))))) for _ in range(n)]
+        chans.append(xs)
+        p = rng.randint(0, min(3, n))
+        k = rng.randint(0, 20)
+        if rng.random() < 0.1:
+            bw.align(); bw.put(0x3F, 8)
+            for x in xs:
+                bw.put(x & 0xFFFF, 16)
+        else:
+            rice_channel(bw, xs, p, k)
+    got = D.decode_rice(bw.bytes(), n, c)
+    if got != [[chans[ch][i] for ch in range(c)] for i in range(n)]:
+        ok = False
+        break
+check("R3 rice round trip (300 random blocks, escapes, verbatim, p 0..3)", ok)
+try:
+    D.decode_rice(bytes.fromhex("41 00 64 CC E0 00"), 4, 1)
+    check("R1 trailing byte rejected", False)
+except D.PayloadError:
+    check("R1 trailing byte rejected", True)
+try:
+    D.decode_rice(bytes([0xC0 | 1]) + b"\x00" * 8, 2, 1)
+    check("R3 p > N rejected", False)
+except D.PayloadError:
+    check("R3 p > N rejected", True)
+
 print("%d failed" % fails)
 sys.exit(1 if fails else 0)
