@@ -103,51 +103,118 @@ def compare_csv(name, exp_path, got_path, tolerant, diffs, notes):
         notes.append("%s: final newline differs" % name)
 
 
-def compare_json(path, e, g, allow_extra, diffs, notes, key=None):
-    if isinstance(e, dict) and isinstance(g, dict):
-        for k in e:
-            if k not in g:
-                diffs.append("link.json: %s: key missing" % (path + "." + k))
-        for k in g:
-            if k not in e:
-                (notes if allow_extra else diffs).append("link.json: %s: extra key" % (path + "." + k))
-        for k in e:
-            if k in g:
-                compare_json(path + "." + k, e[k], g[k], allow_extra, diffs, notes, k)
-        return
-    if isinstance(e, list) and isinstance(g, list):
-        if len(e) != len(g):
-            diffs.append("link.json: %s: %d elements expected, %d got" % (path, len(e), len(g)))
-        for i, (a, b) in enumerate(zip(e, g)):
-            compare_json("%s[%d]" % (path, i), a, b, allow_extra, diffs, notes, key)
-        return
-    if isinstance(e, bool) or isinstance(g, bool) or e is None or g is None \
-            or isinstance(e, str) or isinstance(g, str):
-        if e != g or type(e) != type(g):
-            diffs.append("link.json: %s: expected %s, got %s" % (path, json.dumps(e), json.dumps(g)))
-        return
-    if isinstance(e, int) and isinstance(g, int):
-        if e != g:
-            diffs.append("link.json: %s: expected %d, got %d" % (path, e, g))
-        return
-    if isinstance(e, (int, float)) and isinstance(g, (int, float)):
-        if key in F32_KEYS:
-            try:
-                same = struct.pack("<f", e) == struct.pack("<f", g)
-            except OverflowError:
-                same = e == g
+# The link.json keys docs/wire-format.md O4 defines (None: compare the whole value; a dict:
+# an object whose keys are classified again; ("list", dict): a list of such objects).
+GAP = {"from": None, "to": None, "count": None, "time_from": None, "time_to": None}
+GROUP = {"group": None, "rate_hz": None, "file": None, "sets": None, "first_sample": None,
+         "last_sample": None, "sample_gaps": ("list", GAP), "sets_missing": None,
+         "duplicates_merged": None, "duplicate_conflicts": None, "replayed_sets": None}
+# channel_table elements: O4 names no fields; the Channel fields of section 3.2 are taken
+CHANNEL = {"name": None, "part": None, "kind": None, "axis": None, "group": None,
+           "location": None, "range": None, "scale": None, "offset": None, "saturation": None}
+SEGMENT = {"file": None, "epoch": None, "description_id": None, "model_id": None,
+           "firmware": None, "sample_rate_hz": None, "channels": None, "time_origin": None,
+           "channel_table": ("list", CHANNEL), "groups": ("list", GROUP),
+           # "with the group-0 figures also at the segment level as in version 1"
+           "sets": None, "first_sample": None, "last_sample": None,
+           "sample_gaps": ("list", GAP), "sets_missing": None, "duplicates_merged": None,
+           "duplicate_conflicts": None, "replayed_sets": None}
+LINK = {"source": None, "complete": None, "ended": None, "truncated_at": None, "bytes": None,
+        "frames_good": None, "frames_bad": None, "frames_recovered": None,
+        "bytes_skipped": None, "idle_bytes": None, "rejected": None, "extended_frames": None,
+        "unknown_frames": {"frame_type": None, "event_kind": None, "command": None},
+        "unknown_encoding": None, "sequence_gaps": None, "frames_missing": None,
+        "firmware_restarts": None, "undescribed_sets": None, "undescribed": None,
+        "mismatched_blocks": None, "jumps": None, "uplink_commands_seen": None,
+        "segments": ("list", SEGMENT)}
+
+
+class JsonReport:
+    def __init__(self):
+        self.diffs = []          # spec-defined key: values differ, or missing in GOT (fatal)
+        self.spec_absent = []    # spec-defined key absent from EXPECTED (vector vs spec)
+        self.undefined = []      # keys of EXPECTED the spec does not define: missing / differing
+        self.extra = []          # keys only GOT has, not defined by the spec
+
+
+def values_equal(e, g, key):
+    """Plain value comparison (recursive); returns a list of (path-suffix, message)."""
+    out = []
+
+    def rec(p, a, b, k):
+        if isinstance(a, dict) and isinstance(b, dict):
+            for kk in a:
+                if kk not in b:
+                    out.append("%s.%s: key missing" % (p, kk))
+                else:
+                    rec(p + "." + kk, a[kk], b[kk], kk)
+            for kk in b:
+                if kk not in a:
+                    out.append("%s.%s: extra key" % (p, kk))
+            return
+        if isinstance(a, list) and isinstance(b, list):
+            if len(a) != len(b):
+                out.append("%s: %d elements expected, %d got" % (p, len(a), len(b)))
+            for i, (x, y) in enumerate(zip(a, b)):
+                rec("%s[%d]" % (p, i), x, y, k)
+            return
+        if isinstance(a, bool) or isinstance(b, bool) or a is None or b is None \
+                or isinstance(a, str) or isinstance(b, str):
+            if a != b or type(a) != type(b):
+                out.append("%s: expected %s, got %s" % (p, json.dumps(a), json.dumps(b)))
+            return
+        if isinstance(a, int) and isinstance(b, int):
+            if a != b:
+                out.append("%s: expected %d, got %d" % (p, a, b))
+            return
+        if isinstance(a, (int, float)) and isinstance(b, (int, float)):
+            if k in F32_KEYS:
+                try:
+                    same = struct.pack("<f", a) == struct.pack("<f", b)
+                except OverflowError:
+                    same = a == b
+            else:
+                same = a == b or math.isclose(a, b, rel_tol=1e-12, abs_tol=1e-15)
+            if not same:
+                out.append("%s: expected %r, got %r" % (p, a, b))
+            return
+        out.append("%s: expected %s, got %s" % (p, json.dumps(a), json.dumps(b)))
+
+    rec("", e, g, key)
+    return out
+
+
+def compare_json(path, e, g, schema, rep, defined=True):
+    """schema: dict of the keys defined at this object (None: nothing defined below)."""
+    for k in list(e) + [k for k in g if k not in e]:
+        p = path + "." + k
+        sub = schema.get(k, "undefined") if schema is not None else "undefined"
+        is_def = defined and sub != "undefined"
+        if k not in g:
+            (rep.diffs if is_def else rep.undefined).append("link.json: %s: key missing in GOT" % p)
+            continue
+        if k not in e:
+            (rep.spec_absent if is_def else rep.extra).append("link.json: %s: key absent from EXPECTED" % p)
+            continue
+        a, b = e[k], g[k]
+        if is_def and isinstance(sub, dict) and isinstance(a, dict) and isinstance(b, dict):
+            compare_json(p, a, b, sub, rep)
+        elif is_def and isinstance(sub, tuple) and isinstance(a, list) and isinstance(b, list):
+            if len(a) != len(b):
+                rep.diffs.append("link.json: %s: %d elements expected, %d got" % (p, len(a), len(b)))
+            for i, (x, y) in enumerate(zip(a, b)):
+                if isinstance(x, dict) and isinstance(y, dict):
+                    compare_json("%s[%d]" % (p, i), x, y, sub[1], rep)
+                else:
+                    for m in values_equal(x, y, k):
+                        rep.diffs.append("link.json: %s[%d]%s" % (p, i, m))
         else:
-            same = e == g or math.isclose(e, g, rel_tol=1e-12, abs_tol=1e-15)
-        if not same:
-            diffs.append("link.json: %s: expected %r, got %r" % (path, e, g))
-        elif e != g:
-            notes.append("link.json: %s: expected %r, got %r (equal within tolerance)" % (path, e, g))
-        return
-    diffs.append("link.json: %s: expected %s, got %s" % (path, json.dumps(e), json.dumps(g)))
+            for m in values_equal(a, b, k):
+                (rep.diffs if is_def else rep.undefined).append("link.json: %s%s" % (p, m))
 
 
 def compare_dirs(exp, got, allow_extra=False, tolerant=False):
-    diffs, notes = [], []
+    diffs, notes, spec_absent, undefined = [], [], [], []
     ef, gf = output_files(exp), output_files(got)
     for f in sorted(ef - gf):
         diffs.append("%s: file missing" % f)
@@ -166,37 +233,56 @@ def compare_dirs(exp, got, allow_extra=False, tolerant=False):
             except ValueError as ex:
                 diffs.append("link.json: not JSON: %s" % ex)
                 continue
-            compare_json("", ej, gj, allow_extra, diffs, notes)
-    return diffs, notes
+            rep = JsonReport()
+            compare_json("", ej, gj, LINK, rep)
+            diffs += rep.diffs
+            for m in rep.spec_absent:
+                notes.append("spec-defined key absent from the expected output: " + m)
+                if not allow_extra:
+                    spec_absent.append(m)
+            for m in rep.undefined:
+                undefined.append(m)
+            for m in rep.extra:
+                notes.append("extra key (neither in the spec nor expected): " + m)
+    return diffs, notes, spec_absent, undefined
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser()
     ap.add_argument("expected")
     ap.add_argument("got")
-    ap.add_argument("--allow-extra-keys", action="store_true")
+    ap.add_argument("--allow-extra-keys", action="store_true",
+                    help="spec-defined keys absent from EXPECTED are notes (version-1 baselines)")
+    ap.add_argument("--strict", action="store_true",
+                    help="also fail on keys the spec does not define, and on spec keys absent from EXPECTED")
     ap.add_argument("--tolerant", action="store_true")
-    ap.add_argument("--max", type=int, default=50, help="differences printed (0: all)")
+    ap.add_argument("--max", type=int, default=50, help="lines printed per section (0: all)")
     ap.add_argument("--quiet-notes", action="store_true")
     a = ap.parse_args(argv)
     for d in (a.expected, a.got):
         if not os.path.isdir(d):
             print("not a directory: %s" % d, file=sys.stderr)
             return 2
-    diffs, notes = compare_dirs(a.expected, a.got, a.allow_extra_keys, a.tolerant)
+    diffs, notes, spec_absent, undefined = compare_dirs(a.expected, a.got, a.allow_extra_keys, a.tolerant)
+
+    def section(title, lines):
+        if not lines:
+            return
+        print("%s (%d):" % (title, len(lines)))
+        for m in lines[:a.max or None]:
+            print("  " + m)
+        if a.max and len(lines) > a.max:
+            print("  ... %d more" % (len(lines) - a.max))
+
     if not a.quiet_notes:
-        for n in notes[:a.max or None]:
-            print("note: " + n)
-        if a.max and len(notes) > a.max:
-            print("note: ... %d more notes" % (len(notes) - a.max))
-    for d in diffs[:a.max or None]:
-        print("DIFF: " + d)
-    if a.max and len(diffs) > a.max:
-        print("DIFF: ... %d more differences" % (len(diffs) - a.max))
-    if diffs:
-        print("%d difference(s)" % len(diffs))
-        return 1
-    return 0
+        section("notes", notes)
+    section("EXPECTED lacks keys the spec defines (O4) [vector vs spec]", spec_absent)
+    section("keys of EXPECTED the spec does not define: missing or different in GOT", undefined)
+    section("DIFFERENCES (spec-defined)", diffs)
+    fatal = len(diffs) + (len(spec_absent) + len(undefined) if a.strict else 0)
+    print("%d difference(s) in spec-defined outputs, %d spec key(s) absent from expected, "
+          "%d undefined key(s) missing/different" % (len(diffs), len(spec_absent), len(undefined)))
+    return 1 if fatal else 0
 
 
 if __name__ == "__main__":

@@ -468,13 +468,16 @@ class Deframer:
         self.rejected = {}
         self.truncated_at = None
         self.taken_bytes = 0
+        self.wire_versions = {}  # not in the spec: the vectors' link.json "wire_versions"
 
     def reject(self, offset, length, reason):
         self.frames_bad += 1
         self.bytes_skipped += length
         self.rejected[reason] = self.rejected.get(reason, 0) + 1
         if reason == "trailing_partial" and self.truncated_at is None:
-            self.truncated_at = offset
+            # O4 truncated_at is not defined by the spec; docs/wire-vectors/cut-tail has the
+            # capture's length (where it was cut), not the trailing run's first byte
+            self.truncated_at = len(self.data)
 
     def take(self, frame, offset, wire_len, recovered):
         frame.offset = offset
@@ -482,6 +485,7 @@ class Deframer:
         frame.recovered = recovered
         self.frames_good += 1
         self.taken_bytes += wire_len
+        self.wire_versions[frame.version] = self.wire_versions.get(frame.version, 0) + 1
         if recovered:
             self.frames_recovered += 1
         self.items.append(("frame", frame))
@@ -608,6 +612,9 @@ class Decoder:
         self.extended_frames = 0
         self.unknown_frames = {"frame_type": {}, "event_kind": {}, "command": {}}
         self.unknown_encoding = 0
+        self.unknown_encoding_sets = 0     # not in the spec (vectors' link.json)
+        self.unknown_encoding_codes = {}   # not in the spec (vectors' unknown_frames.encoding)
+        self.quirks = False                # --reference-quirks
         self.mismatched_blocks = 0
         self.jumps = 0
         self.uplink_commands = 0
@@ -654,6 +661,9 @@ class Decoder:
             return
         if s["counts"] is None:
             self.unknown_encoding += 1
+            self.unknown_encoding_sets += s["n"]
+            k = str(s["encoding"])
+            self.unknown_encoding_codes[k] = self.unknown_encoding_codes.get(k, 0) + 1
             return
         x = s["first"]
         n = s["n"]
@@ -797,7 +807,7 @@ class Decoder:
         self.event_keys.add(key)
         if m is None or sample > m:
             self.epoch_max_base[ep] = sample
-        self.events.append({"epoch": ep, "sample": sample, "kind": kind,
+        self.events.append({"epoch": ep, "sample": sample, "kind": kind, "version": f.version,
                             "fields": e["fields"], "seq": f.seq, "time_us": f.time_us,
                             "offset": f.offset, "segment": self.epoch_last_seg.get(ep)})
 
@@ -940,6 +950,16 @@ def event_name_detail(ev):
 
 def write_outputs(dec, dfr, source, outdir):
     os.makedirs(outdir, exist_ok=True)
+    if dec.quirks:
+        # --reference-quirks: what docs/wire-vectors/*/events.csv show, against S14 ("none if
+        # the epoch has none yet"): an event that arrived before any block of its epoch was
+        # placed gets the epoch's first segment (and its TIME).
+        first_seg = {}
+        for seg in dec.segments:
+            first_seg.setdefault(seg.epoch, seg)
+        for ev in dec.events:
+            if ev["segment"] is None and ev["version"] == 2:
+                ev["segment"] = first_seg.get(ev["epoch"])
     # S11: R per epoch = smallest unwrapped sample of its recorded Release events
     release = {}
     disarm = {}
@@ -1034,12 +1054,15 @@ def write_outputs(dec, dfr, source, outdir):
             gjson.append({
                 "group": g,
                 "rate_hz": grp["rate_hz"],
+                "block_len": grp["block_len"],                   # not in O4 (vectors)
+                "channels": [c["name"] for c in chs],            # not in O4 (vectors)
                 "file": fname(seg, g),
                 "sets": len(idxs),
                 "first_sample": idxs[0] if idxs else None,
                 "last_sample": idxs[-1] if idxs else None,
                 "sample_gaps": gap_json,
                 "sets_missing": sum(b - a + 1 for a, b in gaps),
+                "sets_expected": None if hi_n is None else hi_n + 1,  # not in O4 (vectors)
                 "duplicates_merged": seg.dups[g],
                 "duplicate_conflicts": seg.conflicts[g],
                 "replayed_sets": seg.replayed[g],
@@ -1063,7 +1086,8 @@ def write_outputs(dec, dfr, source, outdir):
             "model_id": desc["model_id"],
             "firmware": "%d.%d.%d" % fw,
             "sample_rate_hz": r0,
-            "channels": [c["name"] for c in desc["channels"]],
+            # O4 `channels` is not defined; the vectors (multi-rate) list group 0's channels
+            "channels": [c["name"] for c in seg.group_channels[0]],
             "sets": g0["sets"],
             "first_sample": g0["first_sample"],
             "last_sample": g0["last_sample"],
@@ -1072,6 +1096,9 @@ def write_outputs(dec, dfr, source, outdir):
             "duplicates_merged": g0["duplicates_merged"],
             "duplicate_conflicts": g0["duplicate_conflicts"],
             "replayed_sets": g0["replayed_sets"],
+            "wire_version": desc["version"],                        # not in O4 (vectors)
+            "disarmed_sets": disarm.get(seg.epoch)                  # not in O4 (vectors)
+            if last_seg_of_epoch[seg.epoch] is seg else None,
             "unsent_reported_by_firmware": seg.unsent,
             "time_origin": "release" if seg.epoch in release else "armed",
             "channel_table": table,
@@ -1108,7 +1135,8 @@ def write_outputs(dec, dfr, source, outdir):
     link = {
         "source": source,
         "complete": complete,
-        "ended": ended,
+        # --reference-quirks: the vectors write null where S12 says "disarmed"
+        "ended": None if (dec.quirks and ended == "disarmed") else ended,
         "truncated_at": dfr.truncated_at,
         "bytes": len(dfr.data),
         "frames_good": dfr.frames_good,
@@ -1119,11 +1147,15 @@ def write_outputs(dec, dfr, source, outdir):
         "rejected": dict(sorted(dfr.rejected.items())),
         "extended_frames": dec.extended_frames,
         "unknown_frames": {k: dict(sorted(v.items(), key=lambda kv: int(kv[0])))
-                           for k, v in dec.unknown_frames.items()},
+                           for k, v in list(dec.unknown_frames.items())
+                           + [("encoding", dec.unknown_encoding_codes)]},  # encoding: vectors
         "unknown_encoding": dec.unknown_encoding,
+        "unknown_encoding_sets": dec.unknown_encoding_sets,  # not in O4 (vectors)
+        "wire_versions": {str(k): v for k, v in sorted(dfr.wire_versions.items())},  # not in O4
         "sequence_gaps": dec.sequence_gaps,
         "frames_missing": dec.frames_missing,
         "firmware_restarts": dec.restarts,
+        "epochs": dec.epoch + 1,  # not in O4 (vectors: epochs 0 .. the last)
         "undescribed_sets": dec.undescribed_sets,
         "undescribed": dict(sorted(dec.undescribed.items())),
         "mismatched_blocks": dec.mismatched_blocks,
@@ -1156,12 +1188,16 @@ def main(argv=None):
     ap.add_argument("capture")
     ap.add_argument("--out", required=True)
     ap.add_argument("--descriptions", action="append", default=[])
+    ap.add_argument("--reference-quirks", action="store_true",
+                    help="reproduce what the vectors show where they contradict the spec "
+                         "(event segments before the first block; ended null)")
     a = ap.parse_args(argv)
     with open(a.capture, "rb") as fh:
         data = fh.read()
     dfr = Deframer(data)
     dfr.run()
     dec = Decoder()
+    dec.quirks = a.reference_quirks
     for p in a.descriptions:
         preload(dec, p)
     for kind, obj in dfr.items:

@@ -3,6 +3,10 @@
 # (tests/data/v1/<x>/) with the outsider decoder and compare with the expected outputs.
 # Last line: "N passed, M failed"; exit status 1 on any failure.
 #
+#   QUIRKS=1: decode with --reference-quirks (the vectors' behaviour where it contradicts the
+#   spec; README.md lists them).
+#   STRICT=1: compare with --strict (keys the spec does not define count as failures too).
+#
 #   tests/outsider/run_vectors.sh [REPO_ROOT]     (default: the repository holding this script;
 #                                                  VECTORS=... / V1=... override the two roots)
 here=$(cd "$(dirname "$0")" && pwd)
@@ -16,11 +20,13 @@ fail=0
 run() { # run NAME DIR EXTRA_COMPARE_ARGS
     name=$1; dir=$2; shift 2
     out="$tmp/$name"
-    if ! python3 "$here/decode.py" "$dir/capture.bin" --out "$out" >"$tmp/$name.log" 2>&1; then
+    dflags=""; [ -n "$QUIRKS" ] && dflags="--reference-quirks"
+    cflags=""; [ -n "$STRICT" ] && cflags="--strict"
+    if ! python3 "$here/decode.py" "$dir/capture.bin" --out "$out" $dflags >"$tmp/$name.log" 2>&1; then
         echo "FAIL $name (decoder error)"; sed 's/^/    /' "$tmp/$name.log" | tail -20
         fail=$((fail + 1)); return
     fi
-    if python3 "$here/compare.py" "$dir" "$out" --quiet-notes --max 20 "$@" >"$tmp/$name.cmp" 2>&1; then
+    if python3 "$here/compare.py" "$dir" "$out" --quiet-notes --max 20 $cflags "$@" >"$tmp/$name.cmp" 2>&1; then
         echo "ok   $name"; pass=$((pass + 1))
     else
         echo "FAIL $name"; sed 's/^/    /' "$tmp/$name.cmp"
