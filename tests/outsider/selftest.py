@@ -158,7 +158,7 @@ r = run(cut)
 lk = r["link.json"]
 check("S1/S3: leading_partial and trailing_partial, truncated",
       lk["rejected"] == {"leading_partial": 1, "trailing_partial": 1} and lk["ended"] == "truncated"
-      and lk["complete"] is False and lk["truncated_at"] == len(cut) - (len(w[-1]) - 3))
+      and lk["complete"] is False and lk["truncated_at"] == len(cut))  # the vectors' reading (C8)
 check("S8: blocks of a lost Description held, undescribed",
       lk["undescribed_sets"] == N0 + 100 + (N1 - 120) and lk["segments"] == [])
 
@@ -245,6 +245,54 @@ try:
     check("R3 p > N rejected", False)
 except D.PayloadError:
     check("R3 p > N rejected", True)
+
+
+# paths no vector covers: S9 jump, S15 mismatched / unknown encoding, D5 refusal, S5 too_long,
+# C3 commands, G1 appended Description bytes, version 1 and 2 in one capture
+d1 = description([(2000, 25)], [("A", 0, 0.5)])
+id1 = D.crc32(d1)
+bad_desc = description([(2000, 25)], [("A", 0, 0.0)])        # D5 (f): scale 0
+id_bad = D.crc32(bad_desc)
+fr = [header(0, 0, 0) + d1, header(1, 0, 2) + event(0, 0),
+      header(2, 0, 1) + samples(id1, 0, 0, [[1]] * 10),
+      header(3, 0, 1) + samples(id1, 0, 1 << 25, [[2]] * 10),   # S9: > 2^24 away: a jump
+      header(4, 0, 1) + samples(id1, 0, (1 << 25) + 10, [[3]] * 5),
+      header(5, 0, 1) + samples(id1, 1, 0, [[4]] * 5),         # S15: group 1 does not exist
+      header(6, 0, 1) + samples(id1, 0, 100, [[5, 5]] * 5),    # S15: 2 channels, group has 1
+      header(7, 0, 1) + samples(id1, 0, 200, [[6]] * 5, encoding=7, payload=b"xyz"),  # E1
+      header(8, 0, 0) + bad_desc,                               # D5: rejected "description"
+      header(9, 0, 1) + samples(id_bad, 0, 0, [[7]] * 4),       # undescribed at once
+      header(0, 0, 3) + varint(4) + varint(77),                 # a Ping command (C3)
+      header(0, 0, 3) + varint(9),                              # an unknown command (C2)
+      header(10, 0, 0) + d1 + b"\x01\x02",                      # G1: a new identifier
+      header(11, 0, 2) + event(1 << 25 | 20, 8)]
+st = b"".join(wire(f) for f in fr)
+st += b"\x00\x00"                      # idle fill
+st += bytes([0x55]) * 17000            # S5: chopped once (8,358 too_long), rest too_long
+st += b"\x00"
+v1d = bytes([0, 1, 0]) + s("V1") + varint(1000) + varint(10) + varint(0) + varint(1) \
+    + s("X") + s("P") + varint(0) + varint(0) + f32(0) * 3 + f32(1) + f32(1.0) + f32(0) + zz16(100)
+st += wire(header(12, 0, 0, 1) + v1d)
+st += wire(header(13, 0, 1, 1) + varint(0) + varint(2) + bytes([1]) + varint(0) + varint(0)
+           + varint(0) + b"\x00" + varint(4) + struct.pack("<hh", 1, 2))
+r = run(st)
+lk = r["link.json"]
+check("S9: one jump, two segments of (epoch 1, id1) + one v1 segment",
+      lk["jumps"] == 1 and [x["epoch"] for x in lk["segments"]] == [1, 1, 1])
+check("S15: two mismatched blocks, one of unknown encoding",
+      lk["mismatched_blocks"] == 2 and lk["unknown_encoding"] == 1)
+check("D5: refused Description rejected, its sets undescribed",
+      lk["rejected"].get("description") == 1 and lk["undescribed"] == {"%08x" % id_bad: 4})
+check("S5: 17,000 bytes without a delimiter: one chopped run + the rest",
+      lk["rejected"].get("too_long") == 2)
+check("C3: two commands seen, one unknown", lk["uplink_commands_seen"] == 2
+      and lk["unknown_frames"]["command"] == {"9": 1})
+check("G1: the extended Description counted", lk["extended_frames"] == 1)
+check("S12: Disarmed unwrapped against the jumped segment; complete",
+      lk["complete"] is True and lk["segments"][1]["groups"][0]["sets_missing"] == 0)
+check("S5a: bytes accounted", lk["bytes"] == len(st))
+check("A: a version-1 segment after version-2 ones", lk["segments"][2]["sets"] == 2
+      and r["telemetry-3.csv"].splitlines()[1].startswith("0.0000000,0,1,"))
 
 print("%d failed" % fails)
 sys.exit(1 if fails else 0)
