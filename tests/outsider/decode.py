@@ -1132,6 +1132,17 @@ def write_outputs(dec, dfr, source, outdir):
         ended = "no_disarmed"
     complete = (not truncated) and (E is None or E in disarm)
 
+    # not in O4: the vectors' "loss" / "loss_text", as far as they can be inferred (group 0,
+    # summed over segments; "at_least" when some epoch with a segment has no Disarmed)
+    received = sum(s["sets"] for s in seg_json)
+    missing = sum(s["sets_missing"] for s in seg_json)
+    basis = "disarmed" if all(s.epoch in disarm for s in dec.segments) else "at_least"
+    loss = {"received": received, "missing": missing,
+            "expected": received + missing if basis == "disarmed" else None,
+            "basis": basis, "undescribed": dec.undescribed_sets,
+            "frames_missing": dec.frames_missing, "unknown_encoding": dec.unknown_encoding_sets}
+    loss_text = ("%d missing" % missing if basis == "disarmed" else
+                 "at least %d missing (no Disarmed event: the end of sampling unknown)" % missing)
     link = {
         "source": source,
         "complete": complete,
@@ -1161,6 +1172,8 @@ def write_outputs(dec, dfr, source, outdir):
         "mismatched_blocks": dec.mismatched_blocks,
         "jumps": dec.jumps,
         "uplink_commands_seen": dec.uplink_commands,
+        "loss": loss,
+        "loss_text": loss_text,
         "segments": seg_json,
     }
     with open(os.path.join(outdir, "link.json"), "w") as fh:
