@@ -156,7 +156,7 @@ pub fn all() -> Vec<Vector> {
     });
     out.push(Vector {
         name: "clean-raw",
-        about: "The same drop, 60 sets, raw blocks (§5.1).",
+        about: "A clean drop of 60 sets at 2,000 sets/s in raw blocks of 25 (§5.1).",
         bytes: Drop::new(2000, 25, Encoding::Raw, 60).stream(|b| b),
     });
     out.push(Vector {
@@ -166,7 +166,7 @@ pub fn all() -> Vec<Vector> {
     });
     out.push(Vector {
         name: "replay",
-        about: "The multi-rate drop with the second sample frame of each group and the Release lost, then replays asked for by the ground, re-blocked from the requested start in blocks of 10 (group 0) and 7 (group 1); the replayed Release carries replay = 1 (S10, event de-duplication).",
+        about: "The multi-rate drop with the second sample frame of each group and the Release lost, then the replays the ground asks for, re-blocked from the requested start in blocks of 10 (group 0, from sample 0: the first block arrives twice and is merged per sample, and the Release comes again with replay = 1) and 7 (group 1, from three samples before the lost block) (C1, S10, S14).",
         bytes: {
             let mut lost = vec![];
             let mut d = multi();
@@ -194,14 +194,15 @@ pub fn all() -> Vec<Vector> {
             d.commands = lost
                 .iter()
                 .map(|&(group, from, sets)| {
+                    // group 0 from its first sample: the Release at set 10 goes again, and
+                    // the first block, received live, comes twice (merged per sample)
+                    let start = if group == 0 { 0 } else { from.saturating_sub(3) };
                     (
                         u32::MAX,
                         Command::Replay {
                             group,
-                            // from the block's start minus 3 (the Release at set 10 comes
-                            // again with the first group's range)
-                            from: from.saturating_sub(3),
-                            count: u32::from(sets) + 3,
+                            from: start,
+                            count: from + u32::from(sets) - start,
                             max_sets: if group == 0 { 10 } else { 7 },
                         },
                     )
@@ -212,7 +213,7 @@ pub fn all() -> Vec<Vector> {
     });
     out.push(Vector {
         name: "restart",
-        about: "A drop, then the firmware restarts (sequence numbers from 0 again) and its first Description is lost; its sets are held until the Description it names arrives (answering a Describe): a restart without a Description (S6, S7, S8).",
+        about: "A drop, then the firmware restarts (sequence numbers from 0 again) and its first Description is lost: a restart without a Description, a new epoch all the same (S6, S7). Its sets name the Description id of the first drop (same layout and rate), known already, so they are put into units at once (S8).",
         bytes: {
             let first = Drop::new(2000, 25, Encoding::Rice, 60).stream(|b| b);
             let mut second = Drop::new(2000, 25, Encoding::Rice, 80);
@@ -249,7 +250,7 @@ pub fn all() -> Vec<Vector> {
     });
     out.push(Vector {
         name: "corrupt-pieces",
-        about: "The clean-rice capture with a bit flipped in a sample frame (rejected: crc), the delimiter between two frames lost (both recovered: the head, then the rest as a new piece), and 20 bytes of noise run into the front of a frame (the frame recovered as the tail) (S4).",
+        about: "The clean-rice capture with a bit flipped in a sample frame (rejected: crc), the delimiter between two frames lost (the first recovered as the piece's head, the second decoded as the piece that follows it), and 20 bytes of noise run into the front of a frame (the frame recovered as the piece's tail, the noise rejected): two frames recovered (S4).",
         bytes: {
             let mut fs: Vec<Vec<u8>> = frames(&rice().stream(|b| b))
                 .into_iter()
@@ -348,6 +349,95 @@ pub fn all() -> Vec<Vector> {
                 .collect();
             fs.insert(3, frame_of(&[0x03, 0x10, 0x00, 0x00, 0x01, 0x02]));
             join(fs)
+        },
+    });
+    out.push(Vector {
+        name: "unknown-encoding",
+        about: "The clean-rice capture with its second sample frame re-coded to name encoding 7, which this version does not know: the frame is good, its sets are not decoded and are counted (unknown_encoding_sets), and they are a gap (E1, B1, S15).",
+        bytes: {
+            let mut n = 0;
+            join(frames(&rice().stream(|b| b)).into_iter().map(|(f, k)| {
+                if !matches!(k, Kind::Samples(..)) {
+                    return f;
+                }
+                n += 1;
+                let mut buf = f[..f.len() - 1].to_vec();
+                if n != 2 {
+                    return f;
+                }
+                let Ok(Decoded::Frame { frame, .. }) = wire::decode_frame(&mut buf) else {
+                    return f;
+                };
+                let Body::Samples(mut b) = frame.body else {
+                    return f;
+                };
+                b.encoding = Encoding::Other(7);
+                let g = wire::Frame {
+                    body: Body::Samples(b),
+                    ..frame
+                };
+                let mut out = vec![0u8; wire::MAX_FRAME];
+                match wire::encode_frame(&g, &mut out) {
+                    Ok(len) => {
+                        out.truncate(len);
+                        out
+                    }
+                    Err(_) => f,
+                }
+            }))
+        },
+    });
+    out.push(Vector {
+        name: "refused-description",
+        about: "The clean-rice capture with every Description replaced by one whose first channel has a scale of 0 (it passes its CRC but cannot put counts into units) and every sample frame naming that one's id: each Description is refused and counted (reason description), the sets stay undescribed, and nothing is decoded — `freedrop decode` exits 2 on it (D5, S8).",
+        bytes: {
+            let fs = frames(&rice().stream(|b| b));
+            let reencode = |body: Body<'_>, like: &wire::Frame<'_>| -> Option<Vec<u8>> {
+                let g = wire::Frame {
+                    version: like.version,
+                    seq: like.seq,
+                    time_us: like.time_us,
+                    body,
+                };
+                let mut out = vec![0u8; wire::MAX_FRAME];
+                let len = wire::encode_frame(&g, &mut out).ok()?;
+                out.truncate(len);
+                Some(out)
+            };
+            // the refused Description's id
+            let mut id = None;
+            for (f, _) in &fs {
+                if let Ok(Decoded::Frame { frame, .. }) =
+                    wire::decode_frame(&mut f[..f.len() - 1].to_vec())
+                    && let Body::Description(mut d) = frame.body
+                {
+                    if let Some(c) = d.channels.first_mut() {
+                        c.scale = 0.0;
+                    }
+                    id = d.id().ok();
+                    break;
+                }
+            }
+            join(fs.into_iter().map(|(f, _)| {
+                let mut buf = f[..f.len() - 1].to_vec();
+                let Ok(Decoded::Frame { frame, .. }) = wire::decode_frame(&mut buf) else {
+                    return f;
+                };
+                let body = match frame.body.clone() {
+                    Body::Description(mut d) => {
+                        if let Some(c) = d.channels.first_mut() {
+                            c.scale = 0.0;
+                        }
+                        Body::Description(d)
+                    }
+                    Body::Samples(mut b) => {
+                        b.description = id.unwrap_or(b.description);
+                        Body::Samples(b)
+                    }
+                    _ => return f,
+                };
+                reencode(body, &frame).unwrap_or(f)
+            }))
         },
     });
     out
