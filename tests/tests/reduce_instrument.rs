@@ -196,3 +196,39 @@ fn the_gyro_free_layout_recovers_cn_and_clm() {
         "no CA without an axial accelerometer"
     );
 }
+
+#[test]
+fn the_decoded_files_of_a_multi_rate_stream_reduce_as_the_stream_does() {
+    // 10,000 sets/s: the ADXL375 (the cg triad) in a group of its own at 3,200 Hz, written
+    // beside telemetry.csv as telemetry.g1.csv; the reduction reads both and brings the cg
+    // triad to the base instants — the same record as the in-memory path makes
+    use freedrop_ground::decode::write_outputs;
+    use freedrop_ground::reduce::read_telemetry;
+    let case = builtin("204").unwrap();
+    let c = cfg(10_000.0, LinkSpec::default(), false);
+    let out = run_inproc(&case, &c, |_, _| {}).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    write_outputs(dir.path(), "mem", &out.deframer, &out.assembly).unwrap();
+    assert!(dir.path().join("telemetry.g1.csv").is_file());
+    let from_files = read_telemetry(&dir.path().join("telemetry.csv")).unwrap();
+    let in_memory = telemetry_of(&out, 10_000.0);
+    // the base rows after the ADXL375's last sample (k = 825 at 0.2578 s) have no cg value
+    assert_eq!(from_files.unaligned, 2);
+    assert_eq!(from_files.time.len(), 2579);
+    assert_eq!(from_files.time.len(), in_memory.time.len());
+    let (a, b) = (from_files.ga_cg.unwrap(), in_memory.ga_cg.clone().unwrap());
+    for (axis, (xa, ya)) in a.iter().zip(&b).enumerate() {
+        for (i, (x, y)) in xa.iter().zip(ya).enumerate() {
+            // telemetry.csv's 8 significant digits
+            assert!(
+                (x - y).abs() <= 1e-7 * y.abs().max(1.0),
+                "axis {axis} row {i} (TIME {} and {}): {x} against {y}",
+                from_files.time[i],
+                in_memory.time[i]
+            );
+        }
+    }
+    let red = reduce_telemetry(&case, &in_memory, &InstrumentOptions::default()).unwrap();
+    let [cn, clm, ca] = shares(&out, &red);
+    assert!(cn <= 0.01 && clm <= 0.01 && ca <= 0.10, "{cn} {clm} {ca}");
+}

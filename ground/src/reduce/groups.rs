@@ -2,18 +2,20 @@
 //! sample index and TIME). `freedrop decode` writes group G of a segment beside the base
 //! group's file: `telemetry.gG.csv` beside `telemetry.csv`, `telemetry-2.gG.csv` beside
 //! `telemetry-2.csv`, with the same TIME origin. The instrument path works at the base group's
-//! instants, so a slower group's channels are brought to them by Akima interpolation between
-//! the group's own samples (Akima 1970, `crate::akima`) — never across one of the group's
-//! gaps and never beyond its ends: a base instant there gets no value, and the reduction
-//! leaves that row out and says how many ([`Resampled::missing`]).
+//! instants, so a slower group's channels are brought to them by cubic convolution between the
+//! group's own samples (Keys, "Cubic convolution interpolation for digital image processing",
+//! IEEE Trans. ASSP 29(6), 1981: a fixed four-tap interpolation filter, third-order accurate,
+//! linear in the data, so the sensor noise passes through it with a known gain — where Akima's
+//! slope weights can jump on a count's difference) — never across one of the group's gaps and
+//! never beyond its ends: a base instant there gets no value, and the reduction leaves that row
+//! out and says how many ([`Resampled::missing`]).
 use super::ReduceError;
-use crate::akima::Akima;
 use crate::columns::{Cells, read_columns};
 use std::path::{Path, PathBuf};
 
-/// Fewest consecutive samples of a group a run is interpolated over (Akima needs five points
-/// for its slopes to be its own, not the end conditions').
-pub const MIN_RUN: usize = 5;
+/// Fewest consecutive samples of a group a run is interpolated over (cubic convolution's end
+/// condition extrapolates from three).
+pub const MIN_RUN: usize = 3;
 
 /// The files of the slower groups beside a base-group telemetry file, in group order.
 pub fn group_files(telemetry: &Path) -> Vec<PathBuf> {
@@ -108,13 +110,53 @@ fn runs(sample: &[f64]) -> Vec<std::ops::Range<usize>> {
     out
 }
 
+/// Keys' cubic convolution kernel (a = −1/2) between `p0` (at s = 0) and `p1` (s = 1), with
+/// the neighbours `pm` and `p2`.
+fn keys(pm: f64, p0: f64, p1: f64, p2: f64, s: f64) -> f64 {
+    let (s2, s3) = (s * s, s * s * s);
+    0.5 * ((-s3 + 2.0 * s2 - s) * pm
+        + (3.0 * s3 - 5.0 * s2 + 2.0) * p0
+        + (-3.0 * s3 + 4.0 * s2 + s) * p1
+        + (s3 - s2) * p2)
+}
+
+/// The value at `t` of the run of uniformly spaced samples `y` at instants `x` (at least
+/// three), `t` within the run: Keys' kernel, with his end condition p₋₁ = 3p₀ − 3p₁ + p₂ (and
+/// its mirror) beyond the ends.
+fn convolve(x: &[f64], y: &[f64], t: f64) -> f64 {
+    let n = y.len();
+    let (Some(&x0), Some(&xn)) = (x.first(), x.last()) else {
+        return f64::NAN;
+    };
+    if n < 3 {
+        return f64::NAN;
+    }
+    let h = (xn - x0) / (n - 1) as f64;
+    let u = ((t - x0) / h).clamp(0.0, (n - 1) as f64);
+    let j = (u.floor() as usize).min(n - 2);
+    let s = u - j as f64;
+    let at = |i: isize| -> f64 {
+        let last = n as isize - 1;
+        let get = |k: isize| usize::try_from(k).ok().and_then(|k| y.get(k)).copied();
+        match i {
+            -1 => match (get(0), get(1), get(2)) {
+                (Some(a), Some(b), Some(c)) => 3.0 * a - 3.0 * b + c,
+                _ => f64::NAN,
+            },
+            i if i == last + 1 => match (get(last), get(last - 1), get(last - 2)) {
+                (Some(a), Some(b), Some(c)) => 3.0 * a - 3.0 * b + c,
+                _ => f64::NAN,
+            },
+            i => get(i).unwrap_or(f64::NAN),
+        }
+    };
+    let j = j as isize;
+    keys(at(j - 1), at(j), at(j + 1), at(j + 2), s)
+}
+
 /// Bring `g`'s columns to the base instants `time` (increasing).
 pub fn resample(g: &GroupFile, time: &[f64]) -> Result<Resampled, ReduceError> {
     let mut columns = vec![vec![f64::NAN; time.len()]; g.columns.len()];
-    let bad = |e: crate::akima::AkimaError| ReduceError::Input {
-        path: g.path.display().to_string(),
-        message: e.to_string(),
-    };
     for run in runs(&g.sample) {
         let (Some(x), Some(&lo), Some(&hi)) = (
             g.time.get(run.clone()),
@@ -133,9 +175,8 @@ pub fn resample(g: &GroupFile, time: &[f64]) -> Result<Resampled, ReduceError> {
             let Some(y) = col.get(run.clone()) else {
                 continue;
             };
-            let spline = Akima::new(x, y).map_err(bad)?;
             for (o, &t) in out.iter_mut().skip(first).zip(at) {
-                *o = spline.value(t);
+                *o = convolve(x, y, t);
             }
         }
     }
@@ -188,8 +229,8 @@ mod tests {
                 assert!((v - f(t)).abs() < 1e-12);
                 at_samples += 1;
             }
-            // 32 samples a period: Akima's error is below 0.1 % of the amplitude (a
-            // sample-and-hold would be up to 19 %)
+            // 32 samples a period: the cubic convolution's error is below 0.1 % of the
+            // amplitude (a sample-and-hold would be up to 19 %)
             worst = worst.max((v - f(t)).abs());
         }
         assert!(at_samples > 10);
@@ -205,10 +246,31 @@ mod tests {
     }
 
     #[test]
-    fn runs_shorter_than_five_samples_are_not_interpolated() {
+    fn cubic_convolution_reproduces_a_quadratic_and_is_linear_in_the_data() {
+        // third order: a quadratic exactly, ends included (Keys' end condition is exact for
+        // it)
+        let x: Vec<f64> = (0..8).map(|k| f64::from(k) * 0.5).collect();
+        let q = |t: f64| 2.0 - 3.0 * t + 0.7 * t * t;
+        let y: Vec<f64> = x.iter().map(|&t| q(t)).collect();
+        for i in 0..=70 {
+            let t = f64::from(i) * 0.05;
+            assert!((convolve(&x, &y, t) - q(t)).abs() < 1e-12, "{t}");
+        }
+        // linear: the value of a sum is the sum of the values
+        let z: Vec<f64> = (0..8).map(|k| f64::from(k * k % 5)).collect();
+        let w: Vec<f64> = y.iter().zip(&z).map(|(a, b)| a + 3.0 * b).collect();
+        for i in 0..=70 {
+            let t = f64::from(i) * 0.05;
+            let sum = convolve(&x, &y, t) + 3.0 * convolve(&x, &z, t);
+            assert!((convolve(&x, &w, t) - sum).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn runs_shorter_than_three_samples_are_not_interpolated() {
         assert_eq!(
-            runs(&[0.0, 1.0, 2.0, 3.0, 10.0, 11.0, 12.0, 13.0, 14.0]),
-            vec![4..9]
+            runs(&[0.0, 1.0, 5.0, 6.0, 7.0, 10.0, 11.0, 12.0, 13.0]),
+            vec![2..5, 5..9]
         );
         assert!(runs(&[]).is_empty());
     }

@@ -136,6 +136,10 @@ impl InstrumentRecord {
         };
         let enough =
             |n: usize| check_length("samples", n, MIN_SAMPLES).map_err(|e| bad(e.to_string()));
+        let missing_gyro = ["PBBI", "QBBI", "RBBI"]
+            .into_iter()
+            .find(|g| !by_name.iter().any(|(n, _)| n == g))
+            .unwrap_or("PBBI");
         let mut take = |n: &str| -> Option<Vec<f64>> {
             let i = by_name.iter().position(|(m, _)| m == n)?;
             Some(by_name.swap_remove(i).1)
@@ -150,7 +154,7 @@ impl InstrumentRecord {
         let Some(rates) = rates else {
             let gf: Option<Vec<Vec<f64>>> = GYRO_FREE_COLUMNS.iter().map(|n| take(n)).collect();
             let Some(Ok(gf)) = gf.map(<[Vec<f64>; 6]>::try_from) else {
-                return Err(bad(format!("line 1: no column PBBI {NEEDS}")));
+                return Err(bad(format!("line 1: no column {missing_gyro} {NEEDS}")));
             };
             enough(time.len())?;
             // (no gyros: the rates come from the accelerometers)
