@@ -1,23 +1,40 @@
-//! Fuzz the ground decoder end to end: any bytes → deframer (with delimiter-loss recovery) →
-//! assembly (segments, gaps, events). Must never panic, never loop, never allocate without
-//! bound.
+//! Fuzz the ground decoder end to end: any bytes → deframer (first piece, cut last piece,
+//! HEAD and TAIL recovery of lost delimiters) → assembly (epochs, segments by Description id,
+//! groups, held undescribed sets, events) → gaps, the replay plan and the loss summary. Must
+//! never panic, never loop, never allocate without bound; and the frames found must not
+//! depend on how the bytes were cut into chunks.
 #![no_main]
+use freedrop_ground::assemble::Assembly;
+use freedrop_ground::decode::decode_bytes;
+use freedrop_ground::deframe::Deframer;
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
-    let mut d = freedrop_ground::deframe::Deframer::new();
-    let mut a = freedrop_ground::assemble::Assembly::new();
-    // in two pieces, as a live capture arrives
-    let (x, y) = data.split_at(data.len() / 2);
-    let mut items = d.push(x);
-    items.extend(d.push(y));
-    items.extend(d.finish());
-    for it in &items {
-        if let freedrop_ground::deframe::Item::Good(g) = it {
-            a.push(g);
+    // in chunks of a size the input chooses, as a live capture arrives
+    let step = data.first().map_or(1, |&b| usize::from(b) + 1);
+    let mut d = Deframer::new();
+    let mut a = Assembly::new();
+    for chunk in data.chunks(step) {
+        for it in d.push(chunk) {
+            a.push_item(&it);
         }
     }
+    for it in d.finish() {
+        a.push_item(&it);
+    }
     for s in &a.segments {
-        let _ = s.gaps();
+        for g in &s.groups {
+            let _ = g.gaps();
+        }
+    }
+    let _ = a.replay_plan(&d.stats);
+    let _ = a.loss().text();
+    // the same bytes at once: the same frames (unless bytes were given up for want of a
+    // delimiter, which depends on where the chunks end)
+    let (whole, b) = decode_bytes(data);
+    if !d.stats.rejected.contains_key("too_long") {
+        assert_eq!(whole.stats.frames_good, d.stats.frames_good);
+        assert_eq!(whole.stats.bytes_skipped, d.stats.bytes_skipped);
+        assert_eq!(b.segments.len(), a.segments.len());
     }
 });

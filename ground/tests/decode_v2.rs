@@ -707,7 +707,7 @@ fn endless_zeros_hold_no_memory() {
     for _ in 0..64 {
         d.push(&ff);
     }
-    assert!(d.stats.rejected.get("too_long").is_some());
+    assert!(d.stats.rejected.contains_key("too_long"));
 }
 
 #[cfg(target_os = "linux")]
@@ -745,4 +745,89 @@ fn freedrop_decode_of_endless_zeros_stays_under_100_mb() {
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(err.contains("not a freedrop capture"), "{err}");
     assert!(err.contains(&format!("in {sent} bytes")), "{err}");
+}
+
+mod properties {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+        /// A capture with frames dropped, bytes flipped and delimiters lost, fed in any
+        /// chunks: no value that was not sent is ever decoded, every frame the damage did not
+        /// touch is, and the result does not depend on the chunking.
+        #[test]
+        fn damage_never_invents_and_never_loses_an_untouched_frame(
+            drop in proptest::collection::vec(any::<bool>(), 14),
+            flips in proptest::collection::vec((any::<u16>(), 0u8..8), 0..6),
+            step in 1usize..300,
+        ) {
+            let (s, _) = stream(100, 30, true);
+            let pieces: Vec<&[u8]> = s.split_inclusive(|&b| b == 0).collect();
+            let mut bytes = vec![];
+            let mut spans = vec![];
+            for (p, &dropped) in pieces.iter().zip(drop.iter().chain(std::iter::repeat(&false))) {
+                if !dropped {
+                    spans.push((bytes.len(), bytes.len() + p.len()));
+                    bytes.extend_from_slice(p);
+                }
+            }
+            let mut touched = std::collections::BTreeSet::new();
+            for (at, bit) in flips {
+                if bytes.is_empty() { break; }
+                let i = usize::from(at) % bytes.len();
+                bytes[i] ^= 1 << bit;
+                if let Some(f) = spans.iter().position(|&(a, e)| a <= i && i < e) {
+                    touched.insert(f);
+                    // a flipped delimiter joins its frame to the next
+                    if i + 1 == spans[f].1 { touched.insert(f + 1); }
+                }
+            }
+            let mut d = Deframer::new();
+            let mut a = Assembly::new();
+            for chunk in bytes.chunks(step) {
+                for it in d.push(chunk) { a.push_item(&it); }
+            }
+            for it in d.finish() { a.push_item(&it); }
+            let (whole, b) = decode_bytes(&bytes);
+            prop_assert_eq!(whole.stats.frames_good, d.stats.frames_good);
+            prop_assert_eq!(b.segments.len(), a.segments.len());
+            // every untouched frame decodes
+            let untouched = spans.len() - touched.iter().filter(|&&f| f < spans.len()).count();
+            prop_assert!(d.stats.frames_good as usize >= untouched);
+            // every value decoded is the one sent
+            for seg in &a.segments {
+                for (k, counts) in seg.iter() {
+                    prop_assert_eq!(counts, &[count(k as u32, 0), count(k as u32, 1)][..]);
+                }
+            }
+        }
+    }
+}
+
+/// Seeds for the `decode` fuzz target: `FREEDROP_CORPUS=DIR cargo test -p freedrop-ground
+/// --test decode_v2 -- --ignored write_fuzz_seeds` writes v2 captures of the shapes above.
+#[test]
+#[ignore = "writes files: run by hand to seed the fuzz corpus"]
+fn write_fuzz_seeds() {
+    let Some(dir) = std::env::var_os("FREEDROP_CORPUS") else {
+        return;
+    };
+    let dir = std::path::PathBuf::from(dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let (clean, seq) = stream(60, 30, true);
+    std::fs::write(dir.join("v2-clean.bin"), &clean).unwrap();
+    let d = description(10_000, Some(3200));
+    let mut multi = frame(0, Body::Description(d.clone()));
+    multi.extend(event(1, 0, EventKind::Armed, false));
+    multi.extend(block(2, &d, 0, 0, 10, false));
+    multi.extend(block(3, &d, 1, 0, 4, false));
+    multi.extend(event(4, 5, EventKind::Release, false));
+    multi.extend(block(5, &d, 0, 10, 10, true));
+    multi.extend(event(6, 20, EventKind::Disarmed, false));
+    std::fs::write(dir.join("v2-multi.bin"), &multi).unwrap();
+    let first_end = clean.iter().position(|&b| b == 0).unwrap() + 1;
+    let mut late = clean[first_end..].to_vec();
+    late.extend(frame(seq, Body::Description(description(1000, None))));
+    std::fs::write(dir.join("v2-late-description.bin"), &late).unwrap();
 }
