@@ -225,6 +225,33 @@ pub fn load_descriptions(path: &str) -> Result<Vec<DescriptionInfo>, DecodeError
     Ok(out)
 }
 
+/// What link.json says of one group's samples (and, at the segment level, of group 0's).
+#[derive(Serialize, Default)]
+struct GroupStats {
+    sets: usize,
+    first_sample: Option<u64>,
+    last_sample: Option<u64>,
+    sample_gaps: Vec<GapSummary>,
+    sets_missing: u64,
+    duplicates_merged: u64,
+    duplicate_conflicts: u64,
+    replayed_sets: u64,
+}
+
+fn group_stats(a: &Assembly, i: usize, g: &GroupData) -> GroupStats {
+    let gaps = g.gaps();
+    GroupStats {
+        sets: g.len(),
+        first_sample: g.span().map(|s| s.0),
+        last_sample: g.span().map(|s| s.1),
+        sets_missing: gaps.iter().map(|x| x.count).sum(),
+        sample_gaps: gap_summaries(a, i, g.group, &gaps),
+        duplicates_merged: g.duplicates,
+        duplicate_conflicts: g.conflicts,
+        replayed_sets: g.replayed_sets,
+    }
+}
+
 /// One group's entry in link.json.
 #[derive(Serialize)]
 struct GroupSummary {
@@ -233,16 +260,10 @@ struct GroupSummary {
     block_len: u16,
     file: String,
     channels: Vec<String>,
-    sets: usize,
-    first_sample: Option<u64>,
-    last_sample: Option<u64>,
-    sample_gaps: Vec<GapSummary>,
-    sets_missing: u64,
+    #[serde(flatten)]
+    stats: GroupStats,
     /// Samples the group took, from the epoch's Disarmed event (None: not received).
     sets_expected: Option<u64>,
-    duplicates_merged: u64,
-    duplicate_conflicts: u64,
-    replayed_sets: u64,
 }
 
 /// One segment's entry in link.json.
@@ -254,14 +275,9 @@ struct SegmentSummary {
     firmware: String,
     sample_rate_hz: u32,
     channels: Vec<String>,
-    sets: usize,
-    first_sample: Option<u64>,
-    last_sample: Option<u64>,
-    sample_gaps: Vec<GapSummary>,
-    sets_missing: u64,
-    duplicates_merged: u64,
-    duplicate_conflicts: u64,
-    replayed_sets: u64,
+    /// Group 0's.
+    #[serde(flatten)]
+    base: GroupStats,
     unsent_reported_by_firmware: u32,
     time_origin: String,
     /// The self-description's channel table: part, kind, axis, location (ft from the cg,
@@ -460,6 +476,14 @@ fn write_group(
     std::fs::rename(&tmp, &path).map_err(werr)
 }
 
+fn group_channel_names(seg: &Segment, g: &GroupData) -> Vec<String> {
+    g.channel_indices
+        .iter()
+        .filter_map(|&c| seg.description.channels.get(c))
+        .map(|c| c.name.clone())
+        .collect()
+}
+
 fn gap_summaries(a: &Assembly, i: usize, g: u8, gaps: &[SampleGap]) -> Vec<GapSummary> {
     gaps.iter()
         .map(|x| GapSummary {
@@ -514,7 +538,6 @@ pub fn write_outputs(
         for g in &seg.groups {
             let name = file_name_group(i, g.group);
             write_group(dir, &name, a, i, seg, g)?;
-            let gaps = g.gaps();
             groups.push(GroupSummary {
                 group: g.group,
                 rate_hz: g.rate_hz,
@@ -524,26 +547,13 @@ pub fn write_outputs(
                     .get(usize::from(g.group))
                     .map_or(0, |x| x.block_len),
                 file: name.clone(),
-                channels: g
-                    .channel_indices
-                    .iter()
-                    .filter_map(|&c| seg.description.channels.get(c))
-                    .map(|c| c.name.clone())
-                    .collect(),
-                sets: g.len(),
-                first_sample: g.span().map(|s| s.0),
-                last_sample: g.span().map(|s| s.1),
-                sets_missing: gaps.iter().map(|x| x.count).sum(),
-                sample_gaps: gap_summaries(a, i, g.group, &gaps),
+                channels: group_channel_names(seg, g),
+                stats: group_stats(a, i, g),
                 sets_expected: g.ends_at,
-                duplicates_merged: g.duplicates,
-                duplicate_conflicts: g.conflicts,
-                replayed_sets: g.replayed_sets,
             });
             written.push(name);
         }
         let base = seg.groups.first();
-        let gaps = seg.gaps();
         seg_summaries.push(SegmentSummary {
             file: file_name_group(i, 0),
             epoch: seg.epoch,
@@ -551,23 +561,10 @@ pub fn write_outputs(
             firmware: seg.description.firmware.clone(),
             sample_rate_hz: seg.description.sample_rate_hz,
             channels: base
-                .map(|g| {
-                    g.channel_indices
-                        .iter()
-                        .filter_map(|&c| seg.description.channels.get(c))
-                        .map(|c| c.name.clone())
-                        .collect()
-                })
+                .map(|g| group_channel_names(seg, g))
                 .unwrap_or_default(),
             channel_table: seg.description.channels.clone(),
-            sets: seg.len(),
-            first_sample: seg.span().map(|s| s.0),
-            last_sample: seg.span().map(|s| s.1),
-            sets_missing: gaps.iter().map(|g| g.count).sum(),
-            sample_gaps: gap_summaries(a, i, 0, &gaps),
-            duplicates_merged: base.map_or(0, |g| g.duplicates),
-            duplicate_conflicts: base.map_or(0, |g| g.conflicts),
-            replayed_sets: base.map_or(0, |g| g.replayed_sets),
+            base: base.map(|g| group_stats(a, i, g)).unwrap_or_default(),
             unsent_reported_by_firmware: seg.unsent_reported,
             time_origin: if a.release(seg.epoch).is_some() {
                 "release".into()

@@ -306,6 +306,24 @@ fn firmware(f: &wire::FirmwareVersion) -> String {
     format!("{}.{}.{}", f.major, f.minor, f.patch)
 }
 
+/// The owned channel of a version-2 or version-1 channel (the same fields but the group).
+macro_rules! channel_info {
+    ($c:expr, $group:expr) => {
+        ChannelInfo {
+            name: $c.name.to_string(),
+            part: $c.part.to_string(),
+            kind: format!("{:?}", $c.kind),
+            axis: format!("{:?}", $c.axis),
+            location: $c.location,
+            range: $c.range,
+            scale: $c.scale,
+            offset: $c.offset,
+            saturation: $c.saturation,
+            group: $group,
+        }
+    };
+}
+
 fn owned_v2(d: &wire::Description<'_>, id: DescriptionId) -> DescriptionInfo {
     let groups: Vec<GroupInfo> = d
         .groups
@@ -326,18 +344,7 @@ fn owned_v2(d: &wire::Description<'_>, id: DescriptionId) -> DescriptionInfo {
         channels: d
             .channels
             .iter()
-            .map(|c| ChannelInfo {
-                name: c.name.to_string(),
-                part: c.part.to_string(),
-                kind: format!("{:?}", c.kind),
-                axis: format!("{:?}", c.axis),
-                location: c.location,
-                range: c.range,
-                scale: c.scale,
-                offset: c.offset,
-                saturation: c.saturation,
-                group: c.group,
-            })
+            .map(|c| channel_info!(c, c.group))
             .collect(),
     }
 }
@@ -359,22 +366,7 @@ fn owned_v1(d: &v1::Description<'_>) -> DescriptionInfo {
             rate_hz: d.sample_rate_hz,
             block_len: d.block_len,
         }],
-        channels: d
-            .channels
-            .iter()
-            .map(|c| ChannelInfo {
-                name: c.name.to_string(),
-                part: c.part.to_string(),
-                kind: format!("{:?}", c.kind),
-                axis: format!("{:?}", c.axis),
-                location: c.location,
-                range: c.range,
-                scale: c.scale,
-                offset: c.offset,
-                saturation: c.saturation,
-                group: 0,
-            })
-            .collect(),
+        channels: d.channels.iter().map(|c| channel_info!(c, 0)).collect(),
     }
 }
 
@@ -398,6 +390,32 @@ fn block_counts(
         &mut counts,
     )?;
     Ok(Ok(counts))
+}
+
+/// The content of a version-2 or version-1 sample block (the same fields but the Description
+/// and group): its counts, or the skip of an unknown encoding.
+macro_rules! block_content {
+    ($b:expr, $description:expr, $group:expr) => {
+        match block_counts($b.data, $b.sets, $b.channels, $b.encoding)? {
+            Ok(counts) => Content::Samples(Samples {
+                description: $description,
+                group: $group,
+                first_sample: $b.first_sample,
+                channels: usize::from($b.channels),
+                counts,
+                saturated: $b.saturated,
+                unsent: $b.unsent,
+                replay: $b.replay,
+            }),
+            Err(code) => Content::Skipped(Skip::Encoding {
+                code,
+                description: $description,
+                group: $group,
+                first_sample: $b.first_sample,
+                sets: $b.sets,
+            }),
+        }
+    };
 }
 
 /// A valid frame, owned: its version, seq, time, content and trailing extra bytes.
@@ -424,25 +442,7 @@ fn owned(d: Decoded<'_>) -> Result<Parsed, WireError> {
                     };
                     Content::Description(owned_v2(&d, id))
                 }
-                Body::Samples(b) => match block_counts(b.data, b.sets, b.channels, b.encoding)? {
-                    Ok(counts) => Content::Samples(Samples {
-                        description: Some(b.description),
-                        group: b.group,
-                        first_sample: b.first_sample,
-                        channels: usize::from(b.channels),
-                        counts,
-                        saturated: b.saturated,
-                        unsent: b.unsent,
-                        replay: b.replay,
-                    }),
-                    Err(code) => Content::Skipped(Skip::Encoding {
-                        code,
-                        description: Some(b.description),
-                        group: b.group,
-                        first_sample: b.first_sample,
-                        sets: b.sets,
-                    }),
-                },
+                Body::Samples(b) => block_content!(b, Some(b.description), b.group),
                 Body::Event(e) => Content::Event {
                     sample: e.sample,
                     kind: e.kind,
@@ -472,26 +472,7 @@ fn owned(d: Decoded<'_>) -> Result<Parsed, WireError> {
         Decoded::V1(f) => {
             let content = match f.body {
                 v1::Body::Description(d) => Content::Description(owned_v1(&d)),
-                v1::Body::Samples(b) => match block_counts(b.data, b.sets, b.channels, b.encoding)?
-                {
-                    Ok(counts) => Content::Samples(Samples {
-                        description: None,
-                        group: 0,
-                        first_sample: b.first_sample,
-                        channels: usize::from(b.channels),
-                        counts,
-                        saturated: b.saturated,
-                        unsent: b.unsent,
-                        replay: b.replay,
-                    }),
-                    Err(code) => Content::Skipped(Skip::Encoding {
-                        code,
-                        description: None,
-                        group: 0,
-                        first_sample: b.first_sample,
-                        sets: b.sets,
-                    }),
-                },
+                v1::Body::Samples(b) => block_content!(b, None, 0),
                 v1::Body::Event(e) => Content::Event {
                     sample: e.sample,
                     kind: e.kind.into(),

@@ -167,6 +167,23 @@ fn stream(sets: u32, release: u32, disarm: bool) -> (Vec<u8>, u32) {
     (s, seq)
 }
 
+/// The offsets of a stream's delimiters.
+fn delimiters(s: &[u8]) -> Vec<usize> {
+    s.iter()
+        .enumerate()
+        .filter(|(_, b)| **b == 0)
+        .map(|(i, _)| i)
+        .collect()
+}
+
+/// A plan's requests as (group, from, count).
+fn ranges(plan: &freedrop_ground::assemble::ReplayPlan) -> Vec<(u8, u32, u32)> {
+    plan.requests
+        .iter()
+        .map(|r| (r.group, r.from, r.count))
+        .collect()
+}
+
 fn outputs(d: &Deframer, a: &Assembly) -> (tempfile::TempDir, serde_json::Value) {
     let dir = tempfile::tempdir().unwrap();
     write_outputs(dir.path(), "mem", d, a).unwrap();
@@ -485,12 +502,7 @@ fn trailing_bytes_of_a_later_version_are_ignored_and_counted() {
 #[test]
 fn a_lost_delimiter_between_two_frames_recovers_both() {
     let (s, _) = stream(40, 0, true);
-    let ends: Vec<usize> = s
-        .iter()
-        .enumerate()
-        .filter(|(_, b)| **b == 0)
-        .map(|(i, _)| i)
-        .collect();
+    let ends = delimiters(&s);
     // the delimiter after the second block (frame 4) corrupted
     let mut bad = s.clone();
     bad[ends[4]] = 0x41;
@@ -531,12 +543,7 @@ fn a_cut_last_frame_without_its_delimiter_is_used() {
 fn no_disarmed_is_not_complete_and_says_what_is_inferred() {
     let (s, _) = stream(100, 30, false);
     // the last two blocks lost
-    let ends: Vec<usize> = s
-        .iter()
-        .enumerate()
-        .filter(|(_, b)| **b == 0)
-        .map(|(i, _)| i)
-        .collect();
+    let ends = delimiters(&s);
     let cut = &s[..ends[ends.len() - 3] + 1];
     let (d, a) = decode_bytes(cut);
     let (_, link) = outputs(&d, &a);
@@ -573,13 +580,7 @@ fn a_disarmed_count_makes_the_lost_tail_a_gap() {
     assert_eq!((g[0].from, g[0].to, g[0].count), (90, 99, 10));
     assert_eq!(a.loss().text(), "10 missing");
     let plan = a.replay_plan(&d.stats);
-    assert_eq!(
-        plan.requests
-            .iter()
-            .map(|r| (r.group, r.from, r.count))
-            .collect::<Vec<_>>(),
-        [(0, 90, 10)]
-    );
+    assert_eq!(ranges(&plan), [(0, 90, 10)]);
 }
 
 #[test]
@@ -669,13 +670,7 @@ fn a_multi_rate_capture_times_each_group_by_its_own_index() {
         (g["sample_gaps"][0]["time_from"].as_f64().unwrap() - (400.0 / 3200.0 - 0.2)).abs() < 1e-12
     );
     let plan = a.replay_plan(&df.stats);
-    assert_eq!(
-        plan.requests
-            .iter()
-            .map(|r| (r.group, r.from, r.count))
-            .collect::<Vec<_>>(),
-        [(1, 400, 4)]
-    );
+    assert_eq!(ranges(&plan), [(1, 400, 4)]);
 }
 
 #[test]
