@@ -121,9 +121,11 @@ pub fn decode_bytes(bytes: &[u8]) -> (Deframer, Assembly) {
 /// stays bounded whatever the source's length (the assembly's limits,
 /// [`crate::assemble::MAX_STORED_VALUES`] and the others). A read error ends the stream: it is
 /// returned with what was decoded up to it.
+/// `notify` is told each limit's message ([`Assembly::messages`]) as soon as it is reached.
 pub fn decode_reader(
     mut r: impl Read,
     preload: &[DescriptionInfo],
+    mut notify: impl FnMut(&str),
 ) -> (Deframer, Assembly, Option<std::io::Error>) {
     let mut d = Deframer::new();
     let mut a = Assembly::new();
@@ -135,7 +137,13 @@ pub fn decode_reader(
     loop {
         match r.read(&mut buf) {
             Ok(0) => break,
-            Ok(n) => assemble(&mut a, &d.push(buf.get(..n).unwrap_or(&[]))),
+            Ok(n) => {
+                let told = a.messages.len();
+                assemble(&mut a, &d.push(buf.get(..n).unwrap_or(&[])));
+                for m in a.messages.iter().skip(told) {
+                    notify(m);
+                }
+            }
             Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
             Err(e) => {
                 error = Some(e);
@@ -747,7 +755,9 @@ pub fn decode_to_dir_with(
         preload.extend(load_descriptions(p)?);
     }
     let r = open_source(source)?;
-    let (d, a, error) = decode_reader(r, &preload);
+    let (d, a, error) = decode_reader(r, &preload, |m| {
+        eprintln!("{source}: limit reached — {m} (decoding goes on)");
+    });
     if let Some(error) = error {
         // what arrived before the failure is kept
         if d.stats.frames_good > 0 {

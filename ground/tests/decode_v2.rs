@@ -269,7 +269,7 @@ fn descriptions_preloaded_from_another_capture() {
     std::fs::write(&desc_file, &s[..first_end]).unwrap();
     let loaded = freedrop_ground::decode::load_descriptions(desc_file.to_str().unwrap()).unwrap();
     assert_eq!(loaded.len(), 1);
-    let (_, a, e) = decode_reader(&s[first_end..], &loaded);
+    let (_, a, e) = decode_reader(&s[first_end..], &loaded, |_| {});
     assert!(e.is_none());
     assert_eq!(a.segments.len(), 1);
     assert_eq!(a.segments[0].len(), 50);
@@ -703,6 +703,52 @@ fn endless_zeros_hold_no_memory() {
         d.push(&ff);
     }
     assert!(d.stats.rejected.contains_key("too_long"));
+}
+
+#[test]
+fn undescribed_sets_are_held_up_to_the_limit_then_counted_and_said() {
+    use freedrop_ground::assemble::MAX_HELD_VALUES;
+    // 16 channels × 256 sets, raw, naming a Description that never comes: 4,096 counts a frame
+    let d = {
+        let mut d = description(1000, None);
+        while d.channels.len() < 16 {
+            let mut c = d.channels[0];
+            c.name = "X";
+            d.channels.push(c).unwrap();
+        }
+        d
+    };
+    let samples = vec![7i16; 16 * 256];
+    let mut payload = vec![0u8; wire::MAX_PAYLOAD];
+    let n = wire::samples::encode(&samples, 16, Encoding::Raw, &mut payload).unwrap();
+    let frames = MAX_HELD_VALUES / 4096 + 3;
+    let mut stream = vec![];
+    for k in 0..frames {
+        stream.extend(frame(
+            k as u32,
+            Body::Samples(SampleBlock {
+                description: d.id().unwrap(),
+                group: 0,
+                first_sample: (k * 256) as u32,
+                sets: 256,
+                channels: 16,
+                encoding: Encoding::Raw,
+                saturated: 0,
+                unsent: 0,
+                replay: false,
+                data: &payload[..n],
+            }),
+        ));
+    }
+    let mut told = vec![];
+    let (_, a, _) = decode_reader(&stream[..], &[], |m| told.push(m.to_string()));
+    assert_eq!(a.undescribed_sets, frames as u64 * 256);
+    assert_eq!(a.dropped.held_sets, 3 * 256);
+    assert_eq!(told.len(), 1, "said once: {told:?}");
+    assert!(
+        told[0].contains("held waiting for their Description"),
+        "{told:?}"
+    );
 }
 
 #[cfg(target_os = "linux")]

@@ -12,6 +12,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 /// `freedrop decode`'s arguments.
 #[derive(Args)]
+#[command(after_help = DECODE_HELP)]
 pub struct DecodeArgs {
     /// The capture: a file, `-` for standard input, or tcp://HOST:PORT.
     pub source: String,
@@ -23,6 +24,21 @@ pub struct DecodeArgs {
     #[arg(long, value_name = "FILE")]
     pub descriptions: Vec<String>,
 }
+
+/// What `freedrop decode --help` adds after the options.
+const DECODE_HELP: &str = "\
+Reads wire format version 2 and version 1. The source is read in chunks, in bounded memory: \
+endless input (a stream of 0x00 fill, or of valid frames) never grows without bound; past \
+the limits (2^27 counts stored, 2^24 held for want of their Description, 2^20 events) sets \
+are dropped, counted in link.json's \"limits\" and said on standard error.
+
+Outputs in DIR: telemetry.csv (group 0 of segment 1), telemetry-N.csv (segment N), \
+telemetry.gG.csv / telemetry-N.gG.csv (group G >= 1), events.csv, link.json.
+
+Exit codes: 0 decoded; 2 the input is not a decodable capture (no valid frame, every \
+Description refused, every set undescribed, an unreadable source); 1 anything else (an \
+output that cannot be written, a capture that ends inside a frame: outputs written and \
+marked incomplete).";
 
 /// `freedrop listen`'s arguments.
 #[derive(Args)]
