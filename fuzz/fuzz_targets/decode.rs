@@ -29,12 +29,8 @@ fuzz_target!(|data: &[u8]| {
     }
     let _ = a.replay_plan(&d.stats);
     let _ = a.loss().text();
-    // the same bytes at once: the same frames (unless bytes were given up for want of a
-    // delimiter, which depends on where the chunks end)
+    // the same bytes at once: the same frames and rejects
     let (whole, b) = decode_bytes(data);
-    if !d.stats.rejected.contains_key("too_long") {
-        assert_eq!(whole.stats.frames_good, d.stats.frames_good);
-        assert_eq!(whole.stats.bytes_skipped, d.stats.bytes_skipped);
-        assert_eq!(b.segments.len(), a.segments.len());
-    }
+    assert_eq!(whole.stats, d.stats);
+    assert_eq!(b.segments.len(), a.segments.len());
 });

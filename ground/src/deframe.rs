@@ -631,17 +631,19 @@ pub struct DeframeStats {
     pub sample_bytes: u64,
     /// Counts in them (sets × channels).
     pub sample_values: u64,
+    /// Good sample frames.
+    pub sample_frames: u64,
 }
 
 impl DeframeStats {
-    /// Bytes on the wire per count in the sample frames received, framing included (2 if none
-    /// was).
+    /// Payload bytes on the wire per count in the sample frames received (their length less
+    /// [`crate::assemble::FRAME_OVERHEAD`] each; 2 if none was, at least 0.25).
     pub fn bytes_per_value(&self) -> f64 {
         if self.sample_values == 0 {
-            2.0
-        } else {
-            self.sample_bytes as f64 / self.sample_values as f64
+            return 2.0;
         }
+        let overhead = self.sample_frames * crate::assemble::FRAME_OVERHEAD as u64;
+        (self.sample_bytes.saturating_sub(overhead) as f64 / self.sample_values as f64).max(0.25)
     }
 }
 
@@ -697,6 +699,7 @@ impl Deframer {
         if let Content::Samples(s) = &p.content {
             self.stats.sample_bytes += len as u64;
             self.stats.sample_values += s.counts.len() as u64;
+            self.stats.sample_frames += 1;
         }
         if let Content::Skipped(s) = &p.content {
             let u = &mut self.stats.unknown;
@@ -785,39 +788,47 @@ impl Deframer {
             }
             let first = !self.seen_delimiter;
             self.seen_delimiter = true;
-            let offset = self.pending_offset;
             // start ≤ i: `start` is one past an earlier delimiter
             let here = bytes.get(start..i).unwrap_or(&[]);
-            let n = if self.pending.is_empty() {
-                self.piece(here, offset, first, false, &mut out);
-                here.len()
+            if self.pending.is_empty() && here.len() <= 2 * MAX_FRAME {
+                self.piece(here, self.pending_offset, first, false, &mut out);
+                self.pending_offset += here.len() as u64 + 1;
             } else {
+                self.append(here, &mut out);
+                let offset = self.pending_offset;
                 let mut piece = std::mem::take(&mut self.pending);
-                piece.extend_from_slice(here);
                 self.piece(&piece, offset, first, false, &mut out);
-                let n = piece.len();
+                self.pending_offset = offset + piece.len() as u64 + 1;
                 // keep the allocation for the next pending bytes
                 piece.clear();
                 self.pending = piece;
-                n
-            };
-            self.pending_offset = offset + n as u64 + 1;
+            }
             start = i + 1;
         }
-        self.pending
-            .extend_from_slice(bytes.get(start..).unwrap_or(&[]));
-        if self.pending.len() > 2 * MAX_FRAME {
-            // no delimiter for far too long: give up the oldest bytes (S5)
-            let drop = self.pending.len() - MAX_FRAME;
-            let offset = self.pending_offset;
-            self.pending.drain(..drop);
-            self.pending_offset += drop as u64;
-            self.reject(&mut out, offset, drop, Reject::TooLong);
-        }
+        self.append(bytes.get(start..).unwrap_or(&[]), &mut out);
         if self.pending.capacity() > 4 * MAX_FRAME {
             self.pending.shrink_to(2 * MAX_FRAME);
         }
         out
+    }
+
+    /// Add bytes to the pending piece. Whenever it grows beyond 2 × `MAX_FRAME` bytes without
+    /// a delimiter, the oldest are given up down to `MAX_FRAME` (S5) — exactly as if the
+    /// bytes came one at a time, so the result does not depend on how the stream is chunked.
+    fn append(&mut self, mut bytes: &[u8], out: &mut Vec<Item>) {
+        const LIMIT: usize = 2 * MAX_FRAME;
+        while self.pending.len() + bytes.len() > LIMIT {
+            let take = LIMIT + 1 - self.pending.len();
+            let (now, rest) = bytes.split_at_checked(take).unwrap_or((bytes, &[]));
+            self.pending.extend_from_slice(now);
+            bytes = rest;
+            let drop = self.pending.len().saturating_sub(MAX_FRAME);
+            let offset = self.pending_offset;
+            self.pending.drain(..drop);
+            self.pending_offset += drop as u64;
+            self.reject(out, offset, drop, Reject::TooLong);
+        }
+        self.pending.extend_from_slice(bytes);
     }
 
     /// The stream ended: whatever is pending is decoded as a piece (S3) — a frame whose
@@ -1039,6 +1050,38 @@ mod tests {
             })]
         ));
         assert_eq!(d.stats.unknown.frame_type.get("9"), Some(&1));
+    }
+
+    #[test]
+    fn the_result_does_not_depend_on_the_chunking() {
+        // a long run without a delimiter (S5), a frame, garbage, frames run together
+        let mut s = vec![0x5Au8; 3 * MAX_FRAME + 17];
+        s.extend(wire_of(1, EventKind::Release));
+        s.extend([0x03, 0x44, 0x00]);
+        let mut two = wire_of(2, EventKind::Armed);
+        let at = two.len() - 1;
+        two.extend(wire_of(3, EventKind::Disarmed));
+        two[at] = 0x77;
+        s.extend(two);
+        s.extend(&wire_of(4, EventKind::Release)[..5]);
+        let run = |step: usize| {
+            let mut d = Deframer::new();
+            let mut items = vec![];
+            for c in s.chunks(step) {
+                items.extend(d.push(c));
+            }
+            items.extend(d.finish());
+            (d.stats, items)
+        };
+        let whole = run(s.len());
+        assert_eq!(
+            goods(&whole.1).iter().map(|g| g.1).collect::<Vec<_>>(),
+            [1, 2, 3]
+        );
+        assert!(whole.0.rejected.contains_key("too_long"));
+        for step in [1, 2, 7, 100, 4096, MAX_FRAME, 2 * MAX_FRAME + 1] {
+            assert_eq!(run(step), whole, "chunks of {step}");
+        }
     }
 
     #[test]

@@ -831,7 +831,7 @@ mod properties {
             }
             for it in d.finish() { a.push_item(&it); }
             let (whole, b) = decode_bytes(&bytes);
-            prop_assert_eq!(whole.stats.frames_good, d.stats.frames_good);
+            prop_assert_eq!(&whole.stats, &d.stats);
             prop_assert_eq!(b.segments.len(), a.segments.len());
             // every untouched frame decodes
             let untouched = spans.len() - touched.iter().filter(|&&f| f < spans.len()).count();
