@@ -201,6 +201,9 @@ pub struct Assembly {
     event_keys: BTreeSet<(u32, u64, [u64; 5])>,
     epoch_ends: BTreeMap<u32, u64>,
     epoch_times: BTreeMap<u32, u64>,
+    /// Per epoch: the index in `events` of its first Release received, and the smallest
+    /// Release index.
+    releases: BTreeMap<u32, (usize, u64)>,
     current: Option<usize>,
     last: Option<(u32, u64)>,
     max_time_us: u64,
@@ -689,6 +692,11 @@ impl Assembly {
             return;
         }
         self.event_keys.insert(key);
+        if kind == EventKind::Release {
+            let at = self.events.len();
+            let r = self.releases.entry(self.epoch).or_insert((at, sample));
+            r.1 = r.1.min(sample);
+        }
         self.events.push(EventRecord {
             epoch: self.epoch,
             segment: seg,
@@ -804,19 +812,13 @@ impl Assembly {
 
     /// The first release event of an epoch received, if any.
     pub fn release(&self, epoch: u32) -> Option<&EventRecord> {
-        self.events
-            .iter()
-            .find(|e| e.epoch == epoch && e.kind == EventKind::Release)
+        self.events.get(self.releases.get(&epoch)?.0)
     }
 
     /// R of S11: the base index of the epoch's first Release (the smallest index of the
     /// Release events received in it).
     pub fn release_sample(&self, epoch: u32) -> Option<u64> {
-        self.events
-            .iter()
-            .filter(|e| e.epoch == epoch && e.kind == EventKind::Release)
-            .map(|e| e.sample)
-            .min()
+        self.releases.get(&epoch).map(|r| r.1)
     }
 
     /// Whether the epoch's Disarmed event was received.
@@ -839,10 +841,13 @@ impl Assembly {
             undescribed: self.undescribed_sets,
             frames_missing: self.frames_missing,
             unknown_encoding: self.unknown_encoding_sets,
+            dropped: self.dropped.stored_sets + self.dropped.segment_sets,
         };
-        let epochs: BTreeSet<u32> = self.segments.iter().map(|s| s.epoch).collect();
-        for e in &epochs {
-            let segs: Vec<&Segment> = self.segments.iter().filter(|s| s.epoch == *e).collect();
+        let mut epochs: BTreeMap<u32, Vec<&Segment>> = BTreeMap::new();
+        for s in &self.segments {
+            epochs.entry(s.epoch).or_default().push(s);
+        }
+        for (e, segs) in &epochs {
             let received: u64 = segs.iter().map(|s| s.len() as u64).sum();
             let missing: u64 = segs
                 .iter()
@@ -1036,6 +1041,9 @@ pub struct Loss {
     pub frames_missing: u64,
     /// Sets in blocks of an unknown encoding.
     pub unknown_encoding: u64,
+    /// Sets that arrived but were turned away at the memory limits (stored sets, segments;
+    /// undescribed ones beyond their limit are in `undescribed`).
+    pub dropped: u64,
 }
 
 impl Loss {
@@ -1075,6 +1083,12 @@ impl Loss {
             s.push_str(&format!(
                 ", {} in blocks of an unknown encoding",
                 self.unknown_encoding
+            ));
+        }
+        if self.dropped > 0 {
+            s.push_str(&format!(
+                ", {} more arrived but were dropped at the memory limits",
+                self.dropped
             ));
         }
         s
