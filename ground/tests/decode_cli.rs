@@ -186,3 +186,52 @@ fn bad_input() {
         "the outputs say they are incomplete"
     );
 }
+
+/// `--descriptions OTHER.bin`: a capture whose Description was lost decodes with the one of
+/// another capture of the same layout; a file without one is refused by name.
+#[test]
+fn descriptions_from_another_capture() {
+    let dir = tempfile::tempdir().unwrap();
+    let whole = capture();
+    let first = whole.iter().position(|&b| b == 0).unwrap() + 1;
+    let tail = dir.path().join("tail.bin");
+    std::fs::write(&tail, &whole[first..]).unwrap();
+    let other = dir.path().join("other.bin");
+    std::fs::write(&other, &whole).unwrap();
+    let out = dir.path().join("out");
+    let o = out.to_str().unwrap();
+    let t = tail.to_str().unwrap();
+    // alone: every set undescribed
+    fails(
+        &["decode", t, "--out", o],
+        None,
+        2,
+        "100 sample sets arrived without a self-description",
+    );
+    freedrop(
+        &[
+            "decode",
+            t,
+            "--out",
+            o,
+            "--descriptions",
+            other.to_str().unwrap(),
+        ],
+        None,
+    )
+    .succeeds();
+    assert_eq!(
+        std::fs::read_to_string(out.join("telemetry.csv"))
+            .unwrap()
+            .lines()
+            .count(),
+        101
+    );
+    // a --descriptions file without a Description
+    fails(
+        &["decode", t, "--out", o, "--descriptions", t],
+        None,
+        2,
+        "no usable version-2 self-description in it",
+    );
+}
