@@ -734,10 +734,11 @@ impl Assembly {
     }
 
     /// The plan of what to ask the firmware for after a drop (`listen --auto-replay`,
-    /// `freedrop-hil --replay`): per group every gap of the latest epoch (and, without a
-    /// Disarmed event, everything after the last sample received); a Describe while sets
-    /// are held undescribed; replayed blocks small enough for the link `stats` measured; and
-    /// when nothing but bad frames was heard, everything.
+    /// `freedrop-hil --replay`): per group every gap of the current epoch (the firmware's
+    /// record is of its current arming; without a Disarmed event, also everything after the
+    /// last sample received); a Describe while sets are held undescribed; replayed blocks
+    /// small enough for the link `stats` measured; and when nothing of the current arming but
+    /// bad frames was heard, everything and a Describe.
     pub fn replay_plan(&self, stats: &DeframeStats) -> ReplayPlan {
         let quality = LinkQuality::of(stats);
         let mut plan = ReplayPlan {
@@ -745,7 +746,10 @@ impl Assembly {
             describe: self.holding(),
             ber: quality.ber,
         };
-        let heard_nothing = stats.frames_good == 0 || (self.segments.is_empty() && !self.holding());
+        // the firmware's record is of its current arming: this epoch's
+        let current = || self.segments.iter().filter(|s| s.epoch == self.epoch);
+        let heard_nothing =
+            stats.frames_good == 0 || (current().next().is_none() && !self.holding());
         if heard_nothing {
             if stats.frames_bad > 0 || stats.frames_good > 0 {
                 plan.describe = true;
@@ -766,7 +770,7 @@ impl Assembly {
             return plan;
         }
         let disarmed = self.epoch_ends.contains_key(&self.epoch);
-        for seg in self.last_epoch_segments() {
+        for seg in current() {
             for g in &seg.groups {
                 let max_sets = quality.max_sets(g.channel_indices.len(), stats.bytes_per_value());
                 let max_sets = if max_sets >= block_len(seg, g.group) {

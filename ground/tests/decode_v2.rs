@@ -611,6 +611,17 @@ fn nothing_but_bad_frames_asks_for_everything() {
 }
 
 #[test]
+fn a_new_arming_heard_only_in_its_armed_event_asks_for_everything() {
+    let (mut s, seq) = stream(50, 0, true);
+    s.extend(event(seq, 0, EventKind::Armed, false));
+    let (d, a) = decode_bytes(&s);
+    assert_eq!(a.epoch, 2);
+    let plan = a.replay_plan(&d.stats);
+    assert!(plan.describe);
+    assert_eq!(ranges(&plan), [(0, 0, u32::MAX)]);
+}
+
+#[test]
 fn a_multi_rate_capture_times_each_group_by_its_own_index() {
     // base 10,000 sets/s, group 1 at 3,200 Hz; release at base index 2,000; 2,581 base sets
     let d = description(10_000, Some(3200));
