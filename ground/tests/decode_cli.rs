@@ -104,13 +104,12 @@ fn from_tcp() {
     );
     server.join().unwrap();
     o.succeeds();
-    assert_eq!(
-        std::fs::read_to_string(out.join("telemetry.csv"))
-            .unwrap()
-            .lines()
-            .count(),
-        101
-    );
+    assert_eq!(lines_of(&out.join("telemetry.csv")), 101);
+}
+
+/// Lines in a text file.
+fn lines_of(path: &std::path::Path) -> usize {
+    std::fs::read_to_string(path).unwrap().lines().count()
 }
 
 fn fails(args: &[&str], stdin: Option<&[u8]>, code: i32, needle: &str) {
@@ -220,13 +219,7 @@ fn descriptions_from_another_capture() {
         None,
     )
     .succeeds();
-    assert_eq!(
-        std::fs::read_to_string(out.join("telemetry.csv"))
-            .unwrap()
-            .lines()
-            .count(),
-        101
-    );
+    assert_eq!(lines_of(&out.join("telemetry.csv")), 101);
     // a --descriptions file without a Description
     fails(
         &["decode", t, "--out", o, "--descriptions", t],
