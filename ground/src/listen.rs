@@ -29,8 +29,8 @@ pub struct ListenConfig {
     pub rate: Option<u32>,
     /// After the drop (a Release, then a quiet link or a Disarmed event), ask for every gap.
     pub auto_replay: bool,
-    /// Replay requests (from, count) to send once the port is open.
-    pub replay: Vec<(u32, u32)>,
+    /// Replay requests (group, from, count) to send once the port is open.
+    pub replay: Vec<(u8, u32, u32)>,
     /// Stop after this long (Ctrl-C stops it too).
     pub duration: Option<Duration>,
     /// Status line interval (None: quiet).
@@ -140,9 +140,9 @@ pub fn listen(
     if let Some(hz) = cfg.rate {
         pending_cmds.push(Command::SetRate { hz });
     }
-    for &(from, count) in &cfg.replay {
+    for &(group, from, count) in &cfg.replay {
         pending_cmds.push(Command::Replay {
-            group: 0,
+            group,
             from,
             count,
             max_sets: 0,

@@ -64,10 +64,10 @@ pub struct ListenArgs {
     /// After the drop, ask the firmware to replay every gap (up to eight rounds).
     #[arg(long)]
     pub auto_replay: bool,
-    /// Ask the firmware to replay sample sets FROM..FROM+COUNT once the port is open
-    /// (repeatable), e.g. --replay 1200:64.
-    #[arg(long, value_name = "FROM:COUNT", value_parser = replay_range)]
-    pub replay: Vec<(u32, u32)>,
+    /// Ask the firmware to replay samples FROM..FROM+COUNT (of sensor group GROUP, 0 if not
+    /// given) once the port is open (repeatable), e.g. --replay 1200:64 or --replay 1:400:16.
+    #[arg(long, value_name = "[GROUP:]FROM:COUNT", value_parser = replay_range)]
+    pub replay: Vec<(u8, u32, u32)>,
     /// Stop after this many seconds (greater than 0, at most 604800: one week).
     #[arg(long, value_parser = parse_seconds)]
     pub duration: Option<f64>,
@@ -76,11 +76,28 @@ pub struct ListenArgs {
     pub status: f64,
 }
 
-/// `--replay FROM:COUNT`.
-fn replay_range(s: &str) -> Result<(u32, u32), String> {
-    let (a, b) = s
-        .split_once(':')
-        .ok_or_else(|| format!("`{s}` is not FROM:COUNT"))?;
+/// `--replay [GROUP:]FROM:COUNT`: (group, from, count).
+fn replay_range(s: &str) -> Result<(u8, u32, u32), String> {
+    let parts: Vec<&str> = s.split(':').collect();
+    let (g, a, b) = match parts[..] {
+        [a, b] => (None, a, b),
+        [g, a, b] => (Some(g), a, b),
+        _ => return Err(format!("`{s}` is not FROM:COUNT (or GROUP:FROM:COUNT)")),
+    };
+    let group = match g {
+        None => 0,
+        Some(g) => g
+            .trim()
+            .parse::<u8>()
+            .ok()
+            .filter(|&g| usize::from(g) < freedrop_shared::wire::MAX_GROUPS)
+            .ok_or_else(|| {
+                format!(
+                    "`{g}` is not a sensor group (0 to {})",
+                    freedrop_shared::wire::MAX_GROUPS - 1
+                )
+            })?,
+    };
     let from = a
         .trim()
         .parse()
@@ -92,7 +109,7 @@ fn replay_range(s: &str) -> Result<(u32, u32), String> {
     if count == 0 {
         return Err("COUNT must be at least 1".into());
     }
-    Ok((from, count))
+    Ok((group, from, count))
 }
 
 /// Run `freedrop decode`: the text for standard error.
@@ -152,8 +169,15 @@ mod tests {
 
     #[test]
     fn replay_ranges() {
-        assert_eq!(replay_range("1200:64"), Ok((1200, 64)));
-        assert_eq!(replay_range(" 0 : 1 "), Ok((0, 1)));
+        assert_eq!(replay_range("1200:64"), Ok((0, 1200, 64)));
+        assert_eq!(replay_range(" 0 : 1 "), Ok((0, 0, 1)));
+        assert_eq!(replay_range("1:400:16"), Ok((1, 400, 16)));
+        assert!(
+            replay_range("4:400:16")
+                .unwrap_err()
+                .contains("sensor group")
+        );
+        assert!(replay_range("1:2:3:4").unwrap_err().contains("FROM:COUNT"));
         assert!(replay_range("1200").unwrap_err().contains("FROM:COUNT"));
         assert!(replay_range("1200:0").is_err());
         assert!(replay_range("x:3").unwrap_err().contains("sample index"));
