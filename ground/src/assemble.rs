@@ -1285,11 +1285,8 @@ impl Segment {
     }
 
     /// Received base sets in index order (group 0's channels; a single-group stream: all).
-    pub fn iter(&self) -> Box<dyn Iterator<Item = (u64, &[i16])> + '_> {
-        match self.base() {
-            Some(g) => Box::new(g.iter()),
-            None => Box::new(std::iter::empty()),
-        }
+    pub fn iter(&self) -> impl Iterator<Item = (u64, &[i16])> + '_ {
+        self.base().into_iter().flat_map(GroupData::iter)
     }
 
     /// Indices of the received base sets, in order.
