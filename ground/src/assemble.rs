@@ -201,6 +201,9 @@ pub struct Assembly {
     event_keys: BTreeSet<(u32, u64, [u64; 5])>,
     epoch_ends: BTreeMap<u32, u64>,
     epoch_times: BTreeMap<u32, u64>,
+    /// Per epoch: the index in `events` of its first Release received, and the smallest
+    /// Release index.
+    releases: BTreeMap<u32, (usize, u64)>,
     current: Option<usize>,
     last: Option<(u32, u64)>,
     max_time_us: u64,
@@ -689,6 +692,11 @@ impl Assembly {
             return;
         }
         self.event_keys.insert(key);
+        if kind == EventKind::Release {
+            let at = self.events.len();
+            let r = self.releases.entry(self.epoch).or_insert((at, sample));
+            r.1 = r.1.min(sample);
+        }
         self.events.push(EventRecord {
             epoch: self.epoch,
             segment: seg,
@@ -726,10 +734,11 @@ impl Assembly {
     }
 
     /// The plan of what to ask the firmware for after a drop (`listen --auto-replay`,
-    /// `freedrop-hil --replay`): per group every gap of the latest epoch (and, without a
-    /// Disarmed event, everything after the last sample received); a Describe while sets
-    /// are held undescribed; replayed blocks small enough for the link `stats` measured; and
-    /// when nothing but bad frames was heard, everything.
+    /// `freedrop-hil --replay`): per group every gap of the current epoch (the firmware's
+    /// record is of its current arming; without a Disarmed event, also everything after the
+    /// last sample received); a Describe while sets are held undescribed; replayed blocks
+    /// small enough for the link `stats` measured; and when nothing of the current arming but
+    /// bad frames was heard, everything and a Describe.
     pub fn replay_plan(&self, stats: &DeframeStats) -> ReplayPlan {
         let quality = LinkQuality::of(stats);
         let mut plan = ReplayPlan {
@@ -737,7 +746,10 @@ impl Assembly {
             describe: self.holding(),
             ber: quality.ber,
         };
-        let heard_nothing = stats.frames_good == 0 || (self.segments.is_empty() && !self.holding());
+        // the firmware's record is of its current arming: this epoch's
+        let current = || self.segments.iter().filter(|s| s.epoch == self.epoch);
+        let heard_nothing =
+            stats.frames_good == 0 || (current().next().is_none() && !self.holding());
         if heard_nothing {
             if stats.frames_bad > 0 || stats.frames_good > 0 {
                 plan.describe = true;
@@ -758,7 +770,7 @@ impl Assembly {
             return plan;
         }
         let disarmed = self.epoch_ends.contains_key(&self.epoch);
-        for seg in self.last_epoch_segments() {
+        for seg in current() {
             for g in &seg.groups {
                 let max_sets = quality.max_sets(g.channel_indices.len(), stats.bytes_per_value());
                 let max_sets = if max_sets >= block_len(seg, g.group) {
@@ -804,19 +816,13 @@ impl Assembly {
 
     /// The first release event of an epoch received, if any.
     pub fn release(&self, epoch: u32) -> Option<&EventRecord> {
-        self.events
-            .iter()
-            .find(|e| e.epoch == epoch && e.kind == EventKind::Release)
+        self.events.get(self.releases.get(&epoch)?.0)
     }
 
     /// R of S11: the base index of the epoch's first Release (the smallest index of the
     /// Release events received in it).
     pub fn release_sample(&self, epoch: u32) -> Option<u64> {
-        self.events
-            .iter()
-            .filter(|e| e.epoch == epoch && e.kind == EventKind::Release)
-            .map(|e| e.sample)
-            .min()
+        self.releases.get(&epoch).map(|r| r.1)
     }
 
     /// Whether the epoch's Disarmed event was received.
@@ -839,10 +845,13 @@ impl Assembly {
             undescribed: self.undescribed_sets,
             frames_missing: self.frames_missing,
             unknown_encoding: self.unknown_encoding_sets,
+            dropped: self.dropped.stored_sets + self.dropped.segment_sets,
         };
-        let epochs: BTreeSet<u32> = self.segments.iter().map(|s| s.epoch).collect();
-        for e in &epochs {
-            let segs: Vec<&Segment> = self.segments.iter().filter(|s| s.epoch == *e).collect();
+        let mut epochs: BTreeMap<u32, Vec<&Segment>> = BTreeMap::new();
+        for s in &self.segments {
+            epochs.entry(s.epoch).or_default().push(s);
+        }
+        for (e, segs) in &epochs {
             let received: u64 = segs.iter().map(|s| s.len() as u64).sum();
             let missing: u64 = segs
                 .iter()
@@ -1036,6 +1045,9 @@ pub struct Loss {
     pub frames_missing: u64,
     /// Sets in blocks of an unknown encoding.
     pub unknown_encoding: u64,
+    /// Sets that arrived but were turned away at the memory limits (stored sets, segments;
+    /// undescribed ones beyond their limit are in `undescribed`).
+    pub dropped: u64,
 }
 
 impl Loss {
@@ -1075,6 +1087,12 @@ impl Loss {
             s.push_str(&format!(
                 ", {} in blocks of an unknown encoding",
                 self.unknown_encoding
+            ));
+        }
+        if self.dropped > 0 {
+            s.push_str(&format!(
+                ", {} more arrived but were dropped at the memory limits",
+                self.dropped
             ));
         }
         s
@@ -1267,11 +1285,8 @@ impl Segment {
     }
 
     /// Received base sets in index order (group 0's channels; a single-group stream: all).
-    pub fn iter(&self) -> Box<dyn Iterator<Item = (u64, &[i16])> + '_> {
-        match self.base() {
-            Some(g) => Box::new(g.iter()),
-            None => Box::new(std::iter::empty()),
-        }
+    pub fn iter(&self) -> impl Iterator<Item = (u64, &[i16])> + '_ {
+        self.base().into_iter().flat_map(GroupData::iter)
     }
 
     /// Indices of the received base sets, in order.

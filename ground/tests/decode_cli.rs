@@ -104,13 +104,12 @@ fn from_tcp() {
     );
     server.join().unwrap();
     o.succeeds();
-    assert_eq!(
-        std::fs::read_to_string(out.join("telemetry.csv"))
-            .unwrap()
-            .lines()
-            .count(),
-        101
-    );
+    assert_eq!(lines_of(&out.join("telemetry.csv")), 101);
+}
+
+/// Lines in a text file.
+fn lines_of(path: &std::path::Path) -> usize {
+    std::fs::read_to_string(path).unwrap().lines().count()
 }
 
 fn fails(args: &[&str], stdin: Option<&[u8]>, code: i32, needle: &str) {
@@ -184,5 +183,48 @@ fn bad_input() {
     assert_eq!(
         link["complete"], false,
         "the outputs say they are incomplete"
+    );
+}
+
+/// `--descriptions OTHER.bin`: a capture whose Description was lost decodes with the one of
+/// another capture of the same layout; a file without one is refused by name.
+#[test]
+fn descriptions_from_another_capture() {
+    let dir = tempfile::tempdir().unwrap();
+    let whole = capture();
+    let first = whole.iter().position(|&b| b == 0).unwrap() + 1;
+    let tail = dir.path().join("tail.bin");
+    std::fs::write(&tail, &whole[first..]).unwrap();
+    let other = dir.path().join("other.bin");
+    std::fs::write(&other, &whole).unwrap();
+    let out = dir.path().join("out");
+    let o = out.to_str().unwrap();
+    let t = tail.to_str().unwrap();
+    // alone: every set undescribed
+    fails(
+        &["decode", t, "--out", o],
+        None,
+        2,
+        "100 sample sets arrived without a self-description",
+    );
+    freedrop(
+        &[
+            "decode",
+            t,
+            "--out",
+            o,
+            "--descriptions",
+            other.to_str().unwrap(),
+        ],
+        None,
+    )
+    .succeeds();
+    assert_eq!(lines_of(&out.join("telemetry.csv")), 101);
+    // a --descriptions file without a Description
+    fails(
+        &["decode", t, "--out", o, "--descriptions", t],
+        None,
+        2,
+        "no usable version-2 self-description in it",
     );
 }

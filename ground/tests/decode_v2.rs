@@ -167,6 +167,23 @@ fn stream(sets: u32, release: u32, disarm: bool) -> (Vec<u8>, u32) {
     (s, seq)
 }
 
+/// The offsets of a stream's delimiters.
+fn delimiters(s: &[u8]) -> Vec<usize> {
+    s.iter()
+        .enumerate()
+        .filter(|(_, b)| **b == 0)
+        .map(|(i, _)| i)
+        .collect()
+}
+
+/// A plan's requests as (group, from, count).
+fn ranges(plan: &freedrop_ground::assemble::ReplayPlan) -> Vec<(u8, u32, u32)> {
+    plan.requests
+        .iter()
+        .map(|r| (r.group, r.from, r.count))
+        .collect()
+}
+
 fn outputs(d: &Deframer, a: &Assembly) -> (tempfile::TempDir, serde_json::Value) {
     let dir = tempfile::tempdir().unwrap();
     write_outputs(dir.path(), "mem", d, a).unwrap();
@@ -252,7 +269,7 @@ fn descriptions_preloaded_from_another_capture() {
     std::fs::write(&desc_file, &s[..first_end]).unwrap();
     let loaded = freedrop_ground::decode::load_descriptions(desc_file.to_str().unwrap()).unwrap();
     assert_eq!(loaded.len(), 1);
-    let (_, a, e) = decode_reader(&s[first_end..], &loaded);
+    let (_, a, e) = decode_reader(&s[first_end..], &loaded, |_| {});
     assert!(e.is_none());
     assert_eq!(a.segments.len(), 1);
     assert_eq!(a.segments[0].len(), 50);
@@ -485,12 +502,7 @@ fn trailing_bytes_of_a_later_version_are_ignored_and_counted() {
 #[test]
 fn a_lost_delimiter_between_two_frames_recovers_both() {
     let (s, _) = stream(40, 0, true);
-    let ends: Vec<usize> = s
-        .iter()
-        .enumerate()
-        .filter(|(_, b)| **b == 0)
-        .map(|(i, _)| i)
-        .collect();
+    let ends = delimiters(&s);
     // the delimiter after the second block (frame 4) corrupted
     let mut bad = s.clone();
     bad[ends[4]] = 0x41;
@@ -531,12 +543,7 @@ fn a_cut_last_frame_without_its_delimiter_is_used() {
 fn no_disarmed_is_not_complete_and_says_what_is_inferred() {
     let (s, _) = stream(100, 30, false);
     // the last two blocks lost
-    let ends: Vec<usize> = s
-        .iter()
-        .enumerate()
-        .filter(|(_, b)| **b == 0)
-        .map(|(i, _)| i)
-        .collect();
+    let ends = delimiters(&s);
     let cut = &s[..ends[ends.len() - 3] + 1];
     let (d, a) = decode_bytes(cut);
     let (_, link) = outputs(&d, &a);
@@ -573,13 +580,7 @@ fn a_disarmed_count_makes_the_lost_tail_a_gap() {
     assert_eq!((g[0].from, g[0].to, g[0].count), (90, 99, 10));
     assert_eq!(a.loss().text(), "10 missing");
     let plan = a.replay_plan(&d.stats);
-    assert_eq!(
-        plan.requests
-            .iter()
-            .map(|r| (r.group, r.from, r.count))
-            .collect::<Vec<_>>(),
-        [(0, 90, 10)]
-    );
+    assert_eq!(ranges(&plan), [(0, 90, 10)]);
 }
 
 #[test]
@@ -607,6 +608,17 @@ fn nothing_but_bad_frames_asks_for_everything() {
     );
     assert!(plan.ber.unwrap() > 0.01);
     assert_eq!(a.loss().basis, LossBasis::Unknown);
+}
+
+#[test]
+fn a_new_arming_heard_only_in_its_armed_event_asks_for_everything() {
+    let (mut s, seq) = stream(50, 0, true);
+    s.extend(event(seq, 0, EventKind::Armed, false));
+    let (d, a) = decode_bytes(&s);
+    assert_eq!(a.epoch, 2);
+    let plan = a.replay_plan(&d.stats);
+    assert!(plan.describe);
+    assert_eq!(ranges(&plan), [(0, 0, u32::MAX)]);
 }
 
 #[test]
@@ -669,13 +681,7 @@ fn a_multi_rate_capture_times_each_group_by_its_own_index() {
         (g["sample_gaps"][0]["time_from"].as_f64().unwrap() - (400.0 / 3200.0 - 0.2)).abs() < 1e-12
     );
     let plan = a.replay_plan(&df.stats);
-    assert_eq!(
-        plan.requests
-            .iter()
-            .map(|r| (r.group, r.from, r.count))
-            .collect::<Vec<_>>(),
-        [(1, 400, 4)]
-    );
+    assert_eq!(ranges(&plan), [(1, 400, 4)]);
 }
 
 #[test]
@@ -707,7 +713,53 @@ fn endless_zeros_hold_no_memory() {
     for _ in 0..64 {
         d.push(&ff);
     }
-    assert!(d.stats.rejected.get("too_long").is_some());
+    assert!(d.stats.rejected.contains_key("too_long"));
+}
+
+#[test]
+fn undescribed_sets_are_held_up_to_the_limit_then_counted_and_said() {
+    use freedrop_ground::assemble::MAX_HELD_VALUES;
+    // 16 channels × 256 sets, raw, naming a Description that never comes: 4,096 counts a frame
+    let d = {
+        let mut d = description(1000, None);
+        while d.channels.len() < 16 {
+            let mut c = d.channels[0];
+            c.name = "X";
+            d.channels.push(c).unwrap();
+        }
+        d
+    };
+    let samples = vec![7i16; 16 * 256];
+    let mut payload = vec![0u8; wire::MAX_PAYLOAD];
+    let n = wire::samples::encode(&samples, 16, Encoding::Raw, &mut payload).unwrap();
+    let frames = MAX_HELD_VALUES / 4096 + 3;
+    let mut stream = vec![];
+    for k in 0..frames {
+        stream.extend(frame(
+            k as u32,
+            Body::Samples(SampleBlock {
+                description: d.id().unwrap(),
+                group: 0,
+                first_sample: (k * 256) as u32,
+                sets: 256,
+                channels: 16,
+                encoding: Encoding::Raw,
+                saturated: 0,
+                unsent: 0,
+                replay: false,
+                data: &payload[..n],
+            }),
+        ));
+    }
+    let mut told = vec![];
+    let (_, a, _) = decode_reader(&stream[..], &[], |m| told.push(m.to_string()));
+    assert_eq!(a.undescribed_sets, frames as u64 * 256);
+    assert_eq!(a.dropped.held_sets, 3 * 256);
+    assert_eq!(told.len(), 1, "said once: {told:?}");
+    assert!(
+        told[0].contains("held waiting for their Description"),
+        "{told:?}"
+    );
 }
 
 #[cfg(target_os = "linux")]
@@ -745,4 +797,89 @@ fn freedrop_decode_of_endless_zeros_stays_under_100_mb() {
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(err.contains("not a freedrop capture"), "{err}");
     assert!(err.contains(&format!("in {sent} bytes")), "{err}");
+}
+
+mod properties {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+        /// A capture with frames dropped, bytes flipped and delimiters lost, fed in any
+        /// chunks: no value that was not sent is ever decoded, every frame the damage did not
+        /// touch is, and the result does not depend on the chunking.
+        #[test]
+        fn damage_never_invents_and_never_loses_an_untouched_frame(
+            drop in proptest::collection::vec(any::<bool>(), 14),
+            flips in proptest::collection::vec((any::<u16>(), 0u8..8), 0..6),
+            step in 1usize..300,
+        ) {
+            let (s, _) = stream(100, 30, true);
+            let pieces: Vec<&[u8]> = s.split_inclusive(|&b| b == 0).collect();
+            let mut bytes = vec![];
+            let mut spans = vec![];
+            for (p, &dropped) in pieces.iter().zip(drop.iter().chain(std::iter::repeat(&false))) {
+                if !dropped {
+                    spans.push((bytes.len(), bytes.len() + p.len()));
+                    bytes.extend_from_slice(p);
+                }
+            }
+            let mut touched = std::collections::BTreeSet::new();
+            for (at, bit) in flips {
+                if bytes.is_empty() { break; }
+                let i = usize::from(at) % bytes.len();
+                bytes[i] ^= 1 << bit;
+                if let Some(f) = spans.iter().position(|&(a, e)| a <= i && i < e) {
+                    touched.insert(f);
+                    // a flipped delimiter joins its frame to the next
+                    if i + 1 == spans[f].1 { touched.insert(f + 1); }
+                }
+            }
+            let mut d = Deframer::new();
+            let mut a = Assembly::new();
+            for chunk in bytes.chunks(step) {
+                for it in d.push(chunk) { a.push_item(&it); }
+            }
+            for it in d.finish() { a.push_item(&it); }
+            let (whole, b) = decode_bytes(&bytes);
+            prop_assert_eq!(&whole.stats, &d.stats);
+            prop_assert_eq!(b.segments.len(), a.segments.len());
+            // every untouched frame decodes
+            let untouched = spans.len() - touched.iter().filter(|&&f| f < spans.len()).count();
+            prop_assert!(d.stats.frames_good as usize >= untouched);
+            // every value decoded is the one sent
+            for seg in &a.segments {
+                for (k, counts) in seg.iter() {
+                    prop_assert_eq!(counts, &[count(k as u32, 0), count(k as u32, 1)][..]);
+                }
+            }
+        }
+    }
+}
+
+/// Seeds for the `decode` fuzz target: `FREEDROP_CORPUS=DIR cargo test -p freedrop-ground
+/// --test decode_v2 -- --ignored write_fuzz_seeds` writes v2 captures of the shapes above.
+#[test]
+#[ignore = "writes files: run by hand to seed the fuzz corpus"]
+fn write_fuzz_seeds() {
+    let Some(dir) = std::env::var_os("FREEDROP_CORPUS") else {
+        return;
+    };
+    let dir = std::path::PathBuf::from(dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let (clean, seq) = stream(60, 30, true);
+    std::fs::write(dir.join("v2-clean.bin"), &clean).unwrap();
+    let d = description(10_000, Some(3200));
+    let mut multi = frame(0, Body::Description(d.clone()));
+    multi.extend(event(1, 0, EventKind::Armed, false));
+    multi.extend(block(2, &d, 0, 0, 10, false));
+    multi.extend(block(3, &d, 1, 0, 4, false));
+    multi.extend(event(4, 5, EventKind::Release, false));
+    multi.extend(block(5, &d, 0, 10, 10, true));
+    multi.extend(event(6, 20, EventKind::Disarmed, false));
+    std::fs::write(dir.join("v2-multi.bin"), &multi).unwrap();
+    let first_end = clean.iter().position(|&b| b == 0).unwrap() + 1;
+    let mut late = clean[first_end..].to_vec();
+    late.extend(frame(seq, Body::Description(description(1000, None))));
+    std::fs::write(dir.join("v2-late-description.bin"), &late).unwrap();
 }

@@ -12,6 +12,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 /// `freedrop decode`'s arguments.
 #[derive(Args)]
+#[command(after_help = DECODE_HELP)]
 pub struct DecodeArgs {
     /// The capture: a file, `-` for standard input, or tcp://HOST:PORT.
     pub source: String,
@@ -23,6 +24,21 @@ pub struct DecodeArgs {
     #[arg(long, value_name = "FILE")]
     pub descriptions: Vec<String>,
 }
+
+/// What `freedrop decode --help` adds after the options.
+const DECODE_HELP: &str = "\
+Reads wire format version 2 and version 1. The source is read in chunks, in bounded memory: \
+endless input (a stream of 0x00 fill, or of valid frames) never grows without bound; past \
+the limits (2^27 counts stored, 2^24 held for want of their Description, 2^20 events) sets \
+are dropped, counted in link.json's \"limits\" and said on standard error.
+
+Outputs in DIR: telemetry.csv (group 0 of segment 1), telemetry-N.csv (segment N), \
+telemetry.gG.csv / telemetry-N.gG.csv (group G >= 1), events.csv, link.json.
+
+Exit codes: 0 decoded; 2 the input is not a decodable capture (no valid frame, every \
+Description refused, every set undescribed, an unreadable source); 1 anything else (an \
+output that cannot be written, a capture that ends inside a frame: outputs written and \
+marked incomplete).";
 
 /// `freedrop listen`'s arguments.
 #[derive(Args)]
@@ -48,10 +64,10 @@ pub struct ListenArgs {
     /// After the drop, ask the firmware to replay every gap (up to eight rounds).
     #[arg(long)]
     pub auto_replay: bool,
-    /// Ask the firmware to replay sample sets FROM..FROM+COUNT once the port is open
-    /// (repeatable), e.g. --replay 1200:64.
-    #[arg(long, value_name = "FROM:COUNT", value_parser = replay_range)]
-    pub replay: Vec<(u32, u32)>,
+    /// Ask the firmware to replay samples FROM..FROM+COUNT (of sensor group GROUP, 0 if not
+    /// given) once the port is open (repeatable), e.g. --replay 1200:64 or --replay 1:400:16.
+    #[arg(long, value_name = "[GROUP:]FROM:COUNT", value_parser = replay_range)]
+    pub replay: Vec<(u8, u32, u32)>,
     /// Stop after this many seconds (greater than 0, at most 604800: one week).
     #[arg(long, value_parser = parse_seconds)]
     pub duration: Option<f64>,
@@ -60,11 +76,28 @@ pub struct ListenArgs {
     pub status: f64,
 }
 
-/// `--replay FROM:COUNT`.
-fn replay_range(s: &str) -> Result<(u32, u32), String> {
-    let (a, b) = s
-        .split_once(':')
-        .ok_or_else(|| format!("`{s}` is not FROM:COUNT"))?;
+/// `--replay [GROUP:]FROM:COUNT`: (group, from, count).
+fn replay_range(s: &str) -> Result<(u8, u32, u32), String> {
+    let parts: Vec<&str> = s.split(':').collect();
+    let (g, a, b) = match parts[..] {
+        [a, b] => (None, a, b),
+        [g, a, b] => (Some(g), a, b),
+        _ => return Err(format!("`{s}` is not FROM:COUNT (or GROUP:FROM:COUNT)")),
+    };
+    let group = match g {
+        None => 0,
+        Some(g) => g
+            .trim()
+            .parse::<u8>()
+            .ok()
+            .filter(|&g| usize::from(g) < freedrop_shared::wire::MAX_GROUPS)
+            .ok_or_else(|| {
+                format!(
+                    "`{g}` is not a sensor group (0 to {})",
+                    freedrop_shared::wire::MAX_GROUPS - 1
+                )
+            })?,
+    };
     let from = a
         .trim()
         .parse()
@@ -76,7 +109,7 @@ fn replay_range(s: &str) -> Result<(u32, u32), String> {
     if count == 0 {
         return Err("COUNT must be at least 1".into());
     }
-    Ok((from, count))
+    Ok((group, from, count))
 }
 
 /// Run `freedrop decode`: the text for standard error.
@@ -136,8 +169,15 @@ mod tests {
 
     #[test]
     fn replay_ranges() {
-        assert_eq!(replay_range("1200:64"), Ok((1200, 64)));
-        assert_eq!(replay_range(" 0 : 1 "), Ok((0, 1)));
+        assert_eq!(replay_range("1200:64"), Ok((0, 1200, 64)));
+        assert_eq!(replay_range(" 0 : 1 "), Ok((0, 0, 1)));
+        assert_eq!(replay_range("1:400:16"), Ok((1, 400, 16)));
+        assert!(
+            replay_range("4:400:16")
+                .unwrap_err()
+                .contains("sensor group")
+        );
+        assert!(replay_range("1:2:3:4").unwrap_err().contains("FROM:COUNT"));
         assert!(replay_range("1200").unwrap_err().contains("FROM:COUNT"));
         assert!(replay_range("1200:0").is_err());
         assert!(replay_range("x:3").unwrap_err().contains("sample index"));
