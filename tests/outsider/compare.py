@@ -106,27 +106,40 @@ def compare_csv(name, exp_path, got_path, tolerant, diffs, notes):
 # The link.json keys docs/wire-format.md O4 defines (None: compare the whole value; a dict:
 # an object whose keys are classified again; ("list", dict): a list of such objects).
 GAP = {"from": None, "to": None, "count": None, "time_from": None, "time_to": None}
-GROUP = {"group": None, "rate_hz": None, "file": None, "sets": None, "first_sample": None,
-         "last_sample": None, "sample_gaps": ("list", GAP), "sets_missing": None,
-         "duplicates_merged": None, "duplicate_conflicts": None, "replayed_sets": None}
-# channel_table elements: O4 names no fields; the Channel fields of section 3.2 are taken
+GROUP = {"group": None, "rate_hz": None, "block_len": None, "file": None, "channels": None,
+         "sets": None, "first_sample": None, "last_sample": None,
+         "sample_gaps": ("list", GAP), "sets_missing": None, "duplicates_merged": None,
+         "duplicate_conflicts": None, "replayed_sets": None, "sets_expected": None}
+# O4 channel_table: {name, part, kind, axis, location [3], range, scale, offset, saturation, group}
 CHANNEL = {"name": None, "part": None, "kind": None, "axis": None, "group": None,
            "location": None, "range": None, "scale": None, "offset": None, "saturation": None}
-SEGMENT = {"file": None, "epoch": None, "description_id": None, "model_id": None,
-           "firmware": None, "sample_rate_hz": None, "channels": None, "time_origin": None,
-           "channel_table": ("list", CHANNEL), "groups": ("list", GROUP),
-           # "with the group-0 figures also at the segment level as in version 1"
+SEGMENT = {"file": None, "epoch": None, "model_id": None, "firmware": None,
+           "sample_rate_hz": None, "channels": None,
+           # O4: "then group 0's figures (the keys sets ... replayed_sets of a group)"
            "sets": None, "first_sample": None, "last_sample": None,
            "sample_gaps": ("list", GAP), "sets_missing": None, "duplicates_merged": None,
-           "duplicate_conflicts": None, "replayed_sets": None}
+           "duplicate_conflicts": None, "replayed_sets": None,
+           "unsent_reported_by_firmware": None, "time_origin": None,
+           "channel_table": ("list", CHANNEL), "description_id": None, "wire_version": None,
+           "disarmed_sets": None, "groups": ("list", GROUP)}
+LOSS = {"received": None, "missing": None, "expected": None, "basis": None,
+        "undescribed": None, "frames_missing": None, "unknown_encoding": None, "dropped": None}
+LIMITS = {"dropped": {"stored_sets": None, "held_sets": None, "events": None,
+                      "seq_gaps": None, "segment_sets": None, "descriptions": None},
+          "messages": None}
 LINK = {"source": None, "complete": None, "ended": None, "truncated_at": None, "bytes": None,
         "frames_good": None, "frames_bad": None, "frames_recovered": None,
-        "bytes_skipped": None, "idle_bytes": None, "rejected": None, "extended_frames": None,
-        "unknown_frames": {"frame_type": None, "event_kind": None, "command": None},
-        "unknown_encoding": None, "sequence_gaps": None, "frames_missing": None,
-        "firmware_restarts": None, "undescribed_sets": None, "undescribed": None,
-        "mismatched_blocks": None, "jumps": None, "uplink_commands_seen": None,
+        "bytes_skipped": None, "idle_bytes": None, "rejected": None, "wire_versions": None,
+        "extended_frames": None,
+        "unknown_frames": {"frame_type": None, "event_kind": None, "command": None,
+                           "encoding": None},
+        "unknown_encoding_sets": None, "sequence_gaps": None, "frames_missing": None,
+        "firmware_restarts": None, "epochs": None, "undescribed_sets": None,
+        "undescribed": None, "mismatched_blocks": None, "uplink_commands_seen": None,
+        "loss": LOSS, "loss_text": None, "link_ber": None, "limits": LIMITS,
         "segments": ("list", SEGMENT)}
+# O7: link_ber depends on the platform's libm ("may differ in the last digits"): compared
+# within a relative 1e-12 like every non-binary32 float.
 
 
 class JsonReport:

@@ -18,13 +18,13 @@ import zlib
 MAX_PIECE = 8357          # F7: longest piece (bytes between two delimiters) of a valid frame
 MAX_FRAME = 8358          # F7
 HOLD_LIMIT = 2 * MAX_FRAME  # S5: 16,716 bytes held without a delimiter
-HELD_COUNTS_LIMIT = 4194304  # S8
+HELD_COUNTS_LIMIT = 1 << 24  # S8: 2^24 counts held
 MAX_GROUPS = 4            # D3
 MAX_CHANNELS = 16         # D3
 
 KIND_NAMES = {0: "Accelerometer", 1: "RateGyro", 2: "AngularAccelerometer",
               3: "Temperature", 4: "Voltage"}
-AXIS_NAMES = {0: "X", 1: "Y", 2: "Z", 3: "none"}
+AXIS_NAMES = {0: "X", 1: "Y", 2: "Z", 3: "None"}  # O4
 ENCODING_NAMES = {0: "Raw", 1: "Rice"}
 
 
@@ -454,8 +454,14 @@ def validate(piece):
 
 
 # --------------------------------------------------------------------------------------------
-# §1.3 reading a stream: produce the items (taken frames, rejected runs, refused
-# Descriptions) in stream order, and the byte counters.
+# §1.3 reading a stream: produce the items (taken frames, refused Descriptions) in stream
+# order, and the byte counters.
+BER_REASONS = {"cobs", "short", "crc", "version", "malformed", "payload", "description",
+               "too_long"}  # O7: F5 #2-#8 and too_long (not leading/trailing_partial)
+TAIL_CANDIDATES = 64  # S4b
+CHOP = MAX_FRAME + 1  # S5: 8,359 bytes rejected each time more than 16,716 would be held
+
+
 class Deframer:
     def __init__(self, data):
         self.data = data
@@ -466,18 +472,25 @@ class Deframer:
         self.frames_bad = 0
         self.frames_recovered = 0
         self.rejected = {}
-        self.truncated_at = None
+        self.truncated = False
         self.taken_bytes = 0
-        self.wire_versions = {}  # not in the spec: the vectors' link.json "wire_versions"
+        self.wire_versions = {}  # O4
+        self.any_piece = False   # O7 "No piece: null"
+        self.good = [0] * 16     # O7
+        self.bad = [0] * 16
+
+    @staticmethod
+    def bin_of(n):
+        return min(15, n.bit_length() - 1)  # O7: b = min(15, floor(log2 len)), len >= 1
 
     def reject(self, offset, length, reason):
         self.frames_bad += 1
         self.bytes_skipped += length
         self.rejected[reason] = self.rejected.get(reason, 0) + 1
-        if reason == "trailing_partial" and self.truncated_at is None:
-            # O4 truncated_at is not defined by the spec; docs/wire-vectors/cut-tail has the
-            # capture's length (where it was cut), not the trailing run's first byte
-            self.truncated_at = len(self.data)
+        if reason == "trailing_partial":
+            self.truncated = True  # S12
+        if reason in BER_REASONS:
+            self.bad[self.bin_of(length)] += 1
 
     def take(self, frame, offset, wire_len, recovered):
         frame.offset = offset
@@ -488,25 +501,29 @@ class Deframer:
         self.wire_versions[frame.version] = self.wire_versions.get(frame.version, 0) + 1
         if recovered:
             self.frames_recovered += 1
+        self.good[self.bin_of(wire_len)] += 1
         self.items.append(("frame", frame))
 
     def run(self):
         data = self.data
         n = len(data)
         start = 0
-        first = True  # S1: the bytes before the first 0x00 are the first piece
+        first = True  # S1: the piece ended by the stream's first 0x00
         while start <= n:
             z = data.find(b"\x00", start)
             last = z < 0
             end = n if last else z
-            # S5: at most 16,716 held bytes; the oldest 8,358 are rejected as too_long
-            while end - start >= HOLD_LIMIT:
-                self.reject(start, MAX_FRAME, "too_long")
-                start += MAX_FRAME
+            # S5: more than 16,716 held bytes (the delimiter is not held): the oldest 8,359
+            # are rejected too_long; the remainder is still the same piece (and still first)
+            while end - start > HOLD_LIMIT:
+                self.any_piece = True
+                self.reject(start, CHOP, "too_long")
+                start += CHOP
             piece = data[start:end]
             if last:
                 if piece:
-                    self.piece(piece, start, first, unfinished=True)
+                    # S1: a stream without any 0x00 has no first piece; S3 governs it
+                    self.piece(piece, start, False, unfinished=True)
                 break
             if piece:
                 self.piece(piece, start, first, unfinished=False)
@@ -516,10 +533,6 @@ class Deframer:
             start = z + 1
         assert self.taken_bytes + self.bytes_skipped + self.idle_bytes == n  # S5a
 
-    def note_refused(self, res):
-        if isinstance(res, Refused):
-            self.items.append(("refused", res.desc))
-
     def piece(self, P, off, first, unfinished):
         """Process piece P at stream offset off; unfinished: the S3 last piece (no
         delimiter).  Otherwise the piece is followed by its delimiter at off+len(P)."""
@@ -528,15 +541,22 @@ class Deframer:
             if not unfinished:
                 self.idle_bytes += 1  # S2 (an empty remainder of S4a followed by its delimiter)
             return
+        self.any_piece = True
         f, reason = validate(P)
         if reason is None:
             self.take(f, off, L if unfinished else L + 1, False)
             return
         if reason == "description":
-            # F5 #8 passed its CRC: reason description, never leading_partial (S1)
-            self.note_refused(f)
-        elif first and reason != "too_long":
-            reason = "leading_partial"  # S1
+            # F5 #8 / S4: a refused Description is not searched; rejected whole.
+            if unfinished:
+                # S3: trailing_partial replaces description (cut short of its delimiter)
+                self.reject(off, L, "trailing_partial")
+            else:
+                self.items.append(("refused", f.desc))  # D5, A4
+                self.reject(off, L + 1, "description")  # never leading_partial (S1)
+            return
+        if first and reason != "too_long":
+            reason = "leading_partial"  # S1 (in place of cobs ... payload)
         # S4a HEAD
         p = 0
         while True:
@@ -546,44 +566,102 @@ class Deframer:
             if p <= MAX_PIECE:
                 g, _r = validate(P[:p])
                 if _r is None:
-                    self.take(g, off, p, True)
-                    self.bytes_skipped += 1  # the corrupted delimiter P[p]; no rejected entry
-                    # the remainder (plus this piece's delimiter) is a new piece, not the first
+                    self.take(g, off, p, True)       # wire length p: no delimiter
+                    self.bytes_skipped += 1          # the corrupted delimiter; no rejected entry
+                    # the remainder + this piece's delimiter: a new piece, not the first (S1)
                     self.piece(P[p + 1:], off + p + 1, False, unfinished)
                     return
         if unfinished:
-            # S3: no TAIL for the unfinished last piece
+            # S3: no TAIL for the unfinished last piece; trailing_partial replaces the reason
             self.reject(off, L, "trailing_partial")
             return
         # S4b TAIL: reach[j]: the code chain from j lands exactly on L
-        reach = [False] * (L + 1)
-        reach[L] = True
+        reach = bytearray(L + 1)
+        reach[L] = 1
         for j in range(L - 1, -1, -1):
             nj = j + P[j]
-            reach[j] = nj <= L and reach[nj]
+            reach[j] = 1 if nj <= L and reach[nj] else 0
+        tried = 0
         for i in range(max(1, L - MAX_PIECE), L):
-            if reach[i]:
-                g, _r = validate(P[i:])
-                if _r is None:
-                    self.reject(off, i, reason)
-                    self.take(g, off + i, L - i + 1, True)
-                    return
+            if not reach[i] or P[i] < 2 or P[i + 1] not in (1, 2):
+                continue
+            if tried == TAIL_CANDIDATES:
+                break
+            tried += 1
+            g, _r = validate(P[i:])
+            if _r is None:
+                self.reject(off, i, reason)
+                self.take(g, off + i, L - i + 1, True)
+                return
         self.reject(off, L + 1, reason)
+
+    def link_ber(self):
+        """O7: maximum-likelihood bit error rate, golden-section search on log10 p."""
+        if not self.any_piece:
+            return None
+        if not any(self.bad):
+            return 0.0
+        nb = [8 * 1.5 * 2.0 ** b for b in range(16)]
+
+        def ell(p):
+            lp = math.log1p(-p)
+            s = 0.0
+            for b in range(16):
+                s += self.good[b] * nb[b] * lp
+                x = math.exp(nb[b] * lp)
+                try:
+                    t = math.log1p(-x)
+                except ValueError:  # log1p(-1) = -inf
+                    t = -math.inf
+                s += self.bad[b] * max(t, -1e300)
+            return s
+
+        a = -9.0
+        c = math.log10(0.5)
+        phi = 0.61803398875
+        for _ in range(100):
+            x1 = c - phi * (c - a)
+            x2 = a + phi * (c - a)
+            if ell(math.pow(10.0, x1)) < ell(math.pow(10.0, x2)):
+                a = x1
+            else:
+                c = x2
+        return math.pow(10.0, (a + c) / 2)
 
 
 # --------------------------------------------------------------------------------------------
 # §4 stream semantics
+STORED_LIMIT = 1 << 27     # S16
+EVENTS_LIMIT = 1 << 20
+SEQ_GAPS_LIMIT = 1 << 16
+SEGMENTS_LIMIT = 4096
+DESCRIPTIONS_LIMIT = 1024
+UNDESCRIBED_IDS_LIMIT = 1024
+CODES_LIMIT = 64
+MESSAGES = {
+    "stored_sets": "stored: more than 134217728 counts stored; later sample sets dropped",
+    "held_sets": "held: more than 16777216 counts held waiting for their Description; "
+                 "later undescribed sets dropped",
+    "events": "events: more than 1048576 events; later ones counted, not kept",
+    "segment_sets": "segments: more than 4096 segments; the sets of later ones dropped",
+    "descriptions": "descriptions: more than 1024 distinct Descriptions; later ones not used",
+}
+
+
 class Segment:
     def __init__(self, number, epoch, desc):
         self.number = number
         self.epoch = epoch
         self.desc = desc
         ng = len(desc["groups"])
-        self.stored = [dict() for _ in range(ng)]   # index -> counts (list)
+        self.stored = [dict() for _ in range(ng)]   # unwrapped index -> counts (list)
+        self.lo = [None] * ng
+        self.hi = [None] * ng
         self.dups = [0] * ng
         self.conflicts = [0] * ng
         self.replayed = [0] * ng
         self.unsent = 0
+        self.blocks0 = []   # A7: (start, time_us) of the group-0 blocks stored, in order
         self.group_channels = [[c for c in desc["channels"] if c["group"] == g]
                                for g in range(ng)]  # D1
 
@@ -595,98 +673,123 @@ class Decoder:
         self.sequence_gaps = []
         self.frames_missing = 0
         self.epoch = 0
-        self.last_time_us = None  # for sequence_gaps time_from_s
+        self.last_time_us = None
         self.max_time_us = None   # A5: greatest time_us since start or last restart
+        self.epoch_T = {}         # O6: epoch -> greatest time_us while it was current
         self.known = {}           # id -> desc (valid)
-        self.refused_ids = set()
-        self.held = []            # list of [id, epoch, samples, frame]
+        self.held = []            # S8: [id, epoch, samples, frame]
         self.held_counts = 0
-        self.undescribed = {}     # id -> sets
+        self.undescribed = {}     # key -> sets
         self.undescribed_sets = 0
         self.segments = []
-        self.current = {}         # (epoch, id) -> Segment
-        self.epoch_last_seg = {}  # epoch -> Segment that received the latest placed block
-        self.epoch_max_base = {}  # epoch -> greatest base index seen (S14)
-        self.events = []          # recorded events (dicts)
+        self.seg_of = {}          # (epoch, id) -> Segment receiving its blocks (S8, S9)
+        self.current = None       # S8a
+        self.stored_counts = 0    # S16
+        self.events = []          # S14 recorded events
         self.event_keys = set()
+        self.end = {}             # S12: epoch -> end n (the last Disarmed to arrive)
         self.extended_frames = 0
-        self.unknown_frames = {"frame_type": {}, "event_kind": {}, "command": {}}
-        self.unknown_encoding = 0
-        self.unknown_encoding_sets = 0     # not in the spec (vectors' link.json)
-        self.unknown_encoding_codes = {}   # not in the spec (vectors' unknown_frames.encoding)
-        self.quirks = False                # --reference-quirks
+        self.unknown_frames = {"frame_type": {}, "event_kind": {}, "command": {},
+                               "encoding": {}}
+        self.unknown_encoding_sets = 0
         self.mismatched_blocks = 0
-        self.jumps = 0
+        self.jumps = 0            # S9: not written to link.json
         self.uplink_commands = 0
+        self.dropped = {"stored_sets": 0, "held_sets": 0, "events": 0, "seq_gaps": 0,
+                        "segment_sets": 0, "descriptions": 0}
+        self.messages = []
         self.v1_in_force = None   # A4: None | ("valid", id) | ("refused", id)
-        self.v1_pending = []      # A4: v1 blocks before any v1 Description
+
+    def limit(self, key, amount):
+        """S16: count what a limit turned away; first time: its message."""
+        first = key not in [k for k, _ in self.messages]
+        self.dropped[key] += amount
+        if key in MESSAGES and first:
+            self.messages.append((key, MESSAGES[key]))
 
     # S8 helpers ------------------------------------------------------------------------------
     def add_undescribed(self, did, n):
-        key = "%08x" % did if did is not None else "v1"
-        self.undescribed[key] = self.undescribed.get(key, 0) + n
+        key = "%08x" % (did or 0)  # O4: version-1 blocks held before any Description: 00000000
         self.undescribed_sets += n
+        if key in self.undescribed or len(self.undescribed) < UNDESCRIBED_IDS_LIMIT:  # S16
+            self.undescribed[key] = self.undescribed.get(key, 0) + n
 
-    def hold(self, did, epoch, s, frame):
+    def hold(self, did, epoch, s):
         cnt = s["n"] * s["c"]
-        while self.held and self.held_counts + cnt > HELD_COUNTS_LIMIT:
-            old = self.held.pop(0)
-            self.held_counts -= old[2]["n"] * old[2]["c"]
-            self.add_undescribed(old[0], old[2]["n"])
-        self.held.append([did, epoch, s, frame])
+        if self.held_counts + cnt > HELD_COUNTS_LIMIT:
+            # S8/S16: not held, undescribed at once; the held blocks stay
+            self.add_undescribed(did, s["n"])
+            self.limit("held_sets", s["n"])
+            return
+        self.held.append([did, epoch, s])
         self.held_counts += cnt
 
-    def release_held(self, did):
+    def release_held(self, did, desc, v1=False):
+        """S8: every block held for did placed, in arrival order (A4: v1 blocks, did None)."""
         keep = []
         for h in self.held:
             if h[0] == did:
                 self.held_counts -= h[2]["n"] * h[2]["c"]
-                self.place(self.known[did], h[1], h[2])
+                self.place(desc, h[1], h[2])
             else:
                 keep.append(h)
         self.held = keep
 
-    def new_segment(self, epoch, desc):
-        seg = Segment(len(self.segments) + 1, epoch, desc)
-        self.segments.append(seg)
-        self.current[(epoch, desc["id"])] = seg
-        return seg
+    def drop_held(self, did):
+        """A4: a refused v1 Description: the v1 blocks held at that moment stay undescribed."""
+        keep = []
+        for h in self.held:
+            if h[0] == did:
+                self.held_counts -= h[2]["n"] * h[2]["c"]
+                self.add_undescribed(did, h[2]["n"])
+            else:
+                keep.append(h)
+        self.held = keep
 
     def place(self, desc, epoch, s):
         g = s["group"]
         ng = len(desc["groups"])
-        # S15: mismatched group / channel count, unknown encoding
+        # S15: mismatched group / channel count: counted once, not used
         if g >= ng or s["c"] != sum(1 for c in desc["channels"] if c["group"] == g):
             self.mismatched_blocks += 1
             return
-        if s["counts"] is None:
-            self.unknown_encoding += 1
-            self.unknown_encoding_sets += s["n"]
-            k = str(s["encoding"])
-            self.unknown_encoding_codes[k] = self.unknown_encoding_codes.get(k, 0) + 1
-            return
         x = s["first"]
         n = s["n"]
-        seg = self.current.get((epoch, desc["id"]))
+        C = s["c"]
+        seg = self.seg_of.get((epoch, desc["id"]))
         start = x
+        jump = False
         if seg is not None and seg.stored[g]:
-            st = seg.stored[g]
-            lo, hi = min(st), max(st)
-            last = hi  # L: greatest unwrapped group-g index stored so far in s
-            # S9: v >= 0, v = x mod 2^32, nearest L; of two equally near, the smaller
-            base = last - ((last - x) % (1 << 32))
-            cands = [c for c in (base, base + (1 << 32)) if c >= 0]
-            if base - (1 << 32) >= 0:
-                cands.append(base - (1 << 32))
-            v = min(cands, key=lambda c: (abs(c - last), c))
+            lo, hi = seg.lo[g], seg.hi[g]
+            v = unwrap(x, hi)  # S9: nearest L = the greatest stored group-g index
             if v + n > lo + (1 << 24) or v + (1 << 24) < hi:  # the 2^24 rule
-                self.jumps += 1
-                seg = None
+                jump = True
                 start = x
             else:
                 start = v
-        if seg is None:
-            seg = self.new_segment(epoch, desc)
+        new = seg is None or jump
+        if new:
+            if len(self.segments) >= SEGMENTS_LIMIT:  # S16
+                self.limit("segment_sets", n)
+                return
+            growth = n * C
+        else:
+            lo, hi = seg.lo[g], seg.hi[g]
+            if lo is None:
+                growth = n * C
+            else:
+                nlo, nhi = min(lo, start), max(hi, start + n - 1)
+                growth = ((nhi - nlo + 1) - (hi - lo + 1)) * C
+        if self.stored_counts + growth > STORED_LIMIT:  # S16: stores none, creates no segment
+            self.limit("stored_sets", n)
+            return
+        self.stored_counts += growth
+        if new:
+            if jump:
+                self.jumps += 1
+            seg = Segment(len(self.segments) + 1, epoch, desc)
+            self.segments.append(seg)
+            self.seg_of[(epoch, desc["id"])] = seg  # S9: the segment for the blocks that follow
         st = seg.stored[g]
         for i in range(n):
             idx = start + i  # B2: +i in 64 bits (Python ints are unbounded)
@@ -700,20 +803,23 @@ class Decoder:
                 st[idx] = counts
                 if s["replay"]:
                     seg.replayed[g] += 1
-                if g == 0:
-                    m = self.epoch_max_base.get(epoch)
-                    if m is None or idx > m:
-                        self.epoch_max_base[epoch] = idx
-        seg.unsent = max(seg.unsent, s["unsent"])
-        self.epoch_last_seg[epoch] = seg
+        seg.lo[g] = start if seg.lo[g] is None else min(seg.lo[g], start)
+        seg.hi[g] = start + n - 1 if seg.hi[g] is None else max(seg.hi[g], start + n - 1)
+        seg.unsent = max(seg.unsent, s["unsent"])  # O4 unsent_reported_by_firmware
+        if g == 0:
+            seg.blocks0.append((start, s["time_us"]))  # A7
+        if epoch == self.epoch:
+            self.current = seg  # S8a
 
     # frames -----------------------------------------------------------------------------------
     def on_refused(self, desc):
-        # D5: never used; sets naming it are undescribed (S8).  Rejected: no part in S6.
-        self.refused_ids.add(desc["id"])
+        # D5: never used, never known; rejected: no part in S6.
         if desc["version"] == 1:
-            self.v1_in_force = ("refused", desc["id"])  # A4
-        # blocks already held for this identifier stay held (undescribed at the end)
+            # A4: ends the Description in force; v1 blocks held now are dropped
+            self.v1_in_force = ("refused", desc["id"])
+            self.drop_held(None)
+            self.current = None  # S8a
+        # a refused version-2 Description changes nothing (S8: blocks stay held)
 
     def sequence(self, f):
         # S6 (Commands take no part, C3)
@@ -722,68 +828,90 @@ class Decoder:
             if d == 0:
                 pass
             elif d < (1 << 31):
-                self.sequence_gaps.append({
-                    "after": self.last_seq, "before": f.seq, "missing": d,
-                    "offset": f.offset,
-                    "time_from_s": self.last_time_us * 1e-6,
-                    "time_to_s": f.time_us * 1e-6})
+                if len(self.sequence_gaps) < SEQ_GAPS_LIMIT:  # S16
+                    self.sequence_gaps.append({
+                        "after": self.last_seq, "before": f.seq, "missing": d,
+                        "offset": f.offset,
+                        "time_from_s": self.last_time_us * 1e-6,   # O4: a multiplication
+                        "time_to_s": f.time_us * 1e-6})
+                else:
+                    self.limit("seq_gaps", 1)
                 self.frames_missing += d
             else:
                 self.restarts += 1
-                self.epoch += 1  # S7: a restart starts a new epoch
+                self.epoch += 1          # S7: a restart starts a new epoch, before this frame
+                self.current = None      # S8a
                 self.max_time_us = None  # A5: "since ... its last restart"
         self.last_seq = f.seq
         self.last_time_us = f.time_us
 
+    def count_unknown(self, cat, code):
+        m = self.unknown_frames[cat]
+        key = str(code)
+        if key not in m and len(m) >= CODES_LIMIT:  # S16
+            key = "other"
+        m[key] = m.get(key, 0) + 1
+
     def on_frame(self, f):
         if f.extended:
             self.extended_frames += 1  # G1
-        if f.ftype == 3 and (f.unknown is None or f.unknown[0] == "command"):
-            self.uplink_commands += 1  # C3
+        if f.ftype == 3:
+            # C3: known commands counted in uplink_commands_seen; an unknown one (C2) only in
+            # unknown_frames.command; no Command takes part in S6, A5 or O6
             if f.unknown:
-                self.count_unknown(f.unknown)
+                self.count_unknown(*f.unknown)
+            else:
+                self.uplink_commands += 1
             return
-        self.sequence(f)
+        self.sequence(f)  # S6 (may start an epoch: this frame belongs to it)
         prev_max_time = self.max_time_us
         if self.max_time_us is None or f.time_us > self.max_time_us:
             self.max_time_us = f.time_us
+        # O6: T of the current epoch (a live Armed counts for the epoch before it: the epoch
+        # is incremented in on_event, after this)
+        t = self.epoch_T.get(self.epoch)
+        if t is None or f.time_us > t:
+            self.epoch_T[self.epoch] = f.time_us
         if f.unknown is not None:
-            self.count_unknown(f.unknown)  # G2
+            self.count_unknown(*f.unknown)  # G2
             return
         if f.ftype == 0:
             d = f.desc
-            self.known[d["id"]] = d
+            if d["id"] not in self.known:
+                if len(self.known) >= DESCRIPTIONS_LIMIT:  # S16: never known
+                    self.limit("descriptions", 1)
+                    return
+                self.known[d["id"]] = d
             if d["version"] == 1:
+                if self.v1_in_force != ("valid", d["id"]):
+                    self.current = None  # S8a
                 self.v1_in_force = ("valid", d["id"])
-                pend, self.v1_pending = self.v1_pending, []
-                for (ep, s) in pend:  # A4: held blocks given to the first valid one
-                    self.place(d, ep, s)
-            self.release_held(d["id"])  # S8: placed before the next frame
+                self.release_held(None, d)  # A4: held v1 blocks placed, arrival order
+            self.release_held(d["id"], d)  # S8: placed before the next frame
         elif f.ftype == 1:
             s = f.samples
+            s["time_us"] = f.time_us
+            if s["counts"] is None:
+                # S15: unknown encoding: counted at arrival, never held, placed or mismatched
+                self.count_unknown("encoding", s["encoding"])
+                self.unknown_encoding_sets += s["n"]
+                return
             if f.version == 1:
                 st = self.v1_in_force
                 if st is None:
-                    self.v1_pending.append((self.epoch, s))
+                    self.hold(None, self.epoch, s)  # A4: held under 00000000
                 elif st[0] == "refused":
-                    self.add_undescribed(st[1], s["n"])
+                    self.add_undescribed(None, s["n"])  # A4: undescribed at once
                 else:
                     self.place(self.known[st[1]], self.epoch, s)
                 return
             did = s["desc_id"]
             if did in self.known:
                 self.place(self.known[did], self.epoch, s)
-            elif did in self.refused_ids:
-                self.add_undescribed(did, s["n"])
             else:
-                self.hold(did, self.epoch, s, f)
+                self.hold(did, self.epoch, s)  # S8 (refused ids too: D5)
         elif f.ftype == 2:
             self.on_event(f, prev_max_time)
-
-    def count_unknown(self, u):
-        cat, code = u
-        m = self.unknown_frames[cat]
-        m[str(code)] = m.get(str(code), 0) + 1
 
     def on_event(self, f, prev_max_time):
         e = f.event
@@ -793,31 +921,33 @@ class Decoder:
                 and f.time_us < prev_max_time:
             return  # A5: a replay's Armed: not recorded, starts no epoch
         if kind == 0 and not replay:
-            self.epoch += 1  # S7, before the event is recorded
+            self.epoch += 1      # S7, before the event is recorded
+            self.current = None  # S8a
         ep = self.epoch
         x = e["sample"]
-        m = self.epoch_max_base.get(ep)
-        if m is None:
-            sample = x
+        cur = self.current
+        # S14: unwrapped against the current segment's greatest stored group-0 index
+        if cur is not None and cur.hi[0] is not None:
+            sample = unwrap(x, cur.hi[0])
         else:
-            sample = unwrap(x, m)  # S14 with S9's rule
+            sample = x
+        if kind == 8:
+            self.end[ep] = sample  # S12: every Disarmed to arrive, the last wins
         key = (ep, sample, kind, e["fields"])
         if key in self.event_keys:
+            return  # S14: a duplicate
+        if len(self.events) >= EVENTS_LIMIT:
+            self.limit("events", 1)  # S16
             return
         self.event_keys.add(key)
-        if m is None or sample > m:
-            self.epoch_max_base[ep] = sample
         self.events.append({"epoch": ep, "sample": sample, "kind": kind, "version": f.version,
                             "fields": e["fields"], "seq": f.seq, "time_us": f.time_us,
-                            "offset": f.offset, "segment": self.epoch_last_seg.get(ep)})
+                            "offset": f.offset, "seg_at_arrival": cur})
 
     def finish(self):
         for h in self.held:
             self.add_undescribed(h[0], h[2]["n"])
-        for (ep, s) in self.v1_pending:
-            self.add_undescribed(None, s["n"])
         self.held = []
-        self.v1_pending = []
 
 
 def unwrap(x, last):
@@ -836,9 +966,9 @@ def fmt_time(t):
 
 
 def fmt_value(x):
-    # O2: 8 significant digits
+    # O2: sig(v, 8)
     if x == 0:
-        return "0"
+        return "-0" if math.copysign(1.0, x) < 0 else "0"
     d = 7 - math.floor(math.log10(abs(x)))
     d = max(0, min(15, d))
     s = "%.*f" % (d, x)
@@ -849,26 +979,60 @@ def fmt_value(x):
     return s
 
 
+def _digits_exp(s):
+    """A decimal text (as repr / %e give) -> (sign, digits, e) with value 0.digits x 10^e."""
+    sign = ""
+    if s[0] == "-":
+        sign, s = "-", s[1:]
+    if "e" in s or "E" in s:
+        m, ex = s.lower().split("e")
+        ex = int(ex)
+    else:
+        m, ex = s, 0
+    if "." in m:
+        ip, fp = m.split(".")
+    else:
+        ip, fp = m, ""
+    digits = (ip + fp).lstrip("0")
+    lead = len(ip + fp) - len((ip + fp).lstrip("0"))
+    e = len(ip) - lead + ex
+    digits = digits.rstrip("0") or "0"
+    return sign, digits, e
+
+
+def _num_text(sign, digits, e, lo, hi):
+    """O5: plain when lo < e <= hi (10^(e-1) <= |x| < 10^e), else d.ddde-x."""
+    if lo < e <= hi:
+        if e <= 0:
+            return sign + "0." + "0" * (-e) + digits
+        if len(digits) <= e:
+            return sign + digits + "0" * (e - len(digits)) + ".0"
+        return sign + digits[:e] + "." + digits[e:]
+    m = digits[0] + ("." + digits[1:] if len(digits) > 1 else "")
+    return sign + m + "e" + str(e - 1)
+
+
+def f64_text(x):
+    """O5: shortest round-trip decimal (Ryu), plain when -5 < e <= 16."""
+    if math.isnan(x) or math.isinf(x):
+        return "null"
+    if x == 0:
+        return "-0.0" if math.copysign(1.0, x) < 0 else "0.0"
+    return _num_text(*_digits_exp(repr(x)), -5, 16)
+
+
 def f32_repr(x):
-    """Shortest decimal that reads back as the same binary32 (for JSON f32 fields)."""
+    """O5: shortest decimal that reads back as the same binary32, plain when -6 < e <= 13."""
     if math.isnan(x) or math.isinf(x):
         return None
     if x == 0:
         return "-0.0" if math.copysign(1, x) < 0 else "0.0"
     target = struct.pack("<f", x)
     for p in range(1, 10):
-        s = "%.*g" % (p, x)
+        s = "%.*e" % (p - 1, x)
         if struct.pack("<f", float(s)) == target:
             break
-    v = float(s)
-    # plain decimal notation when reasonable, like serde_json
-    r = repr(v)
-    if "e" in r or "E" in r:
-        return s
-    if float(r) != v:
-        return s
-    # repr of the shortest f32 decimal as f64 is the same digits
-    return r
+    return _num_text(*_digits_exp(s), -6, 13)
 
 
 class F32:
@@ -877,6 +1041,7 @@ class F32:
 
 
 def to_json(o, indent=0):
+    import json
     sp = "  "
     if isinstance(o, F32):
         r = f32_repr(o.v)
@@ -890,11 +1055,8 @@ def to_json(o, indent=0):
     if isinstance(o, int):
         return str(o)
     if isinstance(o, float):
-        if math.isnan(o) or math.isinf(o):
-            return "null"
-        return repr(o)
+        return f64_text(o)
     if isinstance(o, str):
-        import json
         return json.dumps(o, ensure_ascii=False)
     if isinstance(o, (list, tuple)):
         if not o:
@@ -904,14 +1066,19 @@ def to_json(o, indent=0):
     if isinstance(o, dict):
         if not o:
             return "{}"
-        import json
         inner = ",\n".join(sp * (indent + 1) + json.dumps(str(k), ensure_ascii=False) + ": "
                            + to_json(v, indent + 1) for k, v in o.items())
         return "{\n" + inner + "\n" + sp * indent + "}"
     raise TypeError(type(o))
 
 
+def byte_order(m):
+    """O5: map keys in byte order of their text."""
+    return dict(sorted(m.items(), key=lambda kv: kv[0].encode()))
+
+
 def csv_field(s):
+    # O1a: quoted exactly when it contains , " \r or \n
     if any(ch in s for ch in ',"\n\r'):
         return '"' + s.replace('"', '""') + '"'
     return s
@@ -948,36 +1115,70 @@ def event_name_detail(ev):
     raise ValueError(k)
 
 
+def round_half_away(x):
+    if x < 0:
+        return -round_half_away(-x)
+    fl = math.floor(x)
+    return fl + 1 if x - fl >= 0.5 else fl
+
+
 def write_outputs(dec, dfr, source, outdir):
     os.makedirs(outdir, exist_ok=True)
-    if dec.quirks:
-        # --reference-quirks: what docs/wire-vectors/*/events.csv show, against S14 ("none if
-        # the epoch has none yet"): an event that arrived before any block of its epoch was
-        # placed gets the epoch's first segment (and its TIME).
-        first_seg = {}
-        for seg in dec.segments:
-            first_seg.setdefault(seg.epoch, seg)
-        for ev in dec.events:
-            if ev["segment"] is None and ev["version"] == 2:
-                ev["segment"] = first_seg.get(ev["epoch"])
-    # S11: R per epoch = smallest unwrapped sample of its recorded Release events
-    release = {}
-    disarm = {}
+    # O1: other telemetry*.csv files of these patterns already in DIR are deleted
+    import re
+    pat = re.compile(r"^telemetry(-[0-9]+)?(\.g[0-9]+)?\.csv$")
+    for fn in os.listdir(outdir):
+        if pat.match(fn):
+            os.remove(os.path.join(outdir, fn))
+
+    first_seg_of_epoch = {}   # S8: the epoch's lowest-numbered segment
+    last_seg_of_epoch = {}    # S12: the epoch's last-created segment at the end
+    for seg in dec.segments:
+        last_seg_of_epoch[seg.epoch] = seg
+        first_seg_of_epoch.setdefault(seg.epoch, seg)
+
+    def event_segment(ev):
+        # S14a: version 2: the epoch's first segment at the end; version 1: S8a at arrival
+        if ev["version"] == 2:
+            return first_seg_of_epoch.get(ev["epoch"])
+        return ev["seg_at_arrival"]
+
+    release_R = {}   # S11: smallest unwrapped Release sample of the epoch
+    release_first = {}  # A7: the first Release recorded in the epoch
     for ev in dec.events:
         if ev["kind"] == 1:
-            r = release.get(ev["epoch"])
+            r = release_R.get(ev["epoch"])
             if r is None or ev["sample"] < r:
-                release[ev["epoch"]] = ev["sample"]
-        if ev["kind"] == 8:
-            r = disarm.get(ev["epoch"])
-            if r is None or ev["sample"] > r:
-                disarm[ev["epoch"]] = ev["sample"]
+                release_R[ev["epoch"]] = ev["sample"]
+            release_first.setdefault(ev["epoch"], ev)
 
     def time_of(seg, g, k):
+        """S11 (version-2 segments) or A7 (version-1): binary64, or None (no TIME)."""
         groups = seg.desc["groups"]
+        if seg.desc["version"] == 1:
+            r = float(groups[0]["rate_hz"])
+            rel = release_first.get(seg.epoch)
+            if rel is None:
+                return float(k) / r
+            if event_segment(rel) is seg:
+                return (float(k) - float(rel["sample"])) / r
+            if not seg.blocks0:
+                return None
+            best = None
+            for (b, t) in seg.blocks0:  # greatest start <= idx; same start: first stored
+                if b <= k and (best is None or b > best[0]):
+                    best = (b, t)
+            if best is None:
+                for (b, t) in seg.blocks0:  # the smallest start
+                    if best is None or b < best[0]:
+                        best = (b, t)
+            b, t = best
+            T = round_half_away(float(t) + ((float(k) - float(b)) * 1e6) / r)
+            T = max(0, T)
+            return (float(T) - float(rel["time_us"])) * 1e-6
         r0 = float(groups[0]["rate_hz"])
         rg = float(groups[g]["rate_hz"])
-        R = release.get(seg.epoch)
+        R = release_R.get(seg.epoch)
         if g == 0:
             if R is None:
                 return float(k) / r0
@@ -986,33 +1187,30 @@ def write_outputs(dec, dfr, source, outdir):
             return float(k) / rg
         return float(k) / rg - float(R) / r0
 
-    # S12: the epoch's last-created segment gets N_g from its Disarmed
-    last_seg_of_epoch = {}
-    first_seg_of_epoch = {}
-    for seg in dec.segments:
-        last_seg_of_epoch[seg.epoch] = seg
-        first_seg_of_epoch.setdefault(seg.epoch, seg)
-
     def fname(seg, g):
         stem = "telemetry" if seg.number == 1 else "telemetry-%d" % seg.number
         return stem + (".csv" if g == 0 else ".g%d.csv" % g)
+
+    def opt_time(t):
+        return "" if t is None else fmt_time(t)
 
     seg_json = []
     for seg in dec.segments:
         desc = seg.desc
         groups = desc["groups"]
         r0 = groups[0]["rate_hz"]
+        has_end = last_seg_of_epoch[seg.epoch] is seg and seg.epoch in dec.end  # S12
         gjson = []
         for g, grp in enumerate(groups):
             st = seg.stored[g]
             chs = seg.group_channels[g]
             idxs = sorted(st)
             # telemetry file (O2)
-            lines = [",".join(["TIME", "SAMPLE"] + [c["name"] for c in chs]
-                              + [c["name"] + "_SAT" for c in chs])]
+            lines = [",".join(["TIME", "SAMPLE"] + [csv_field(c["name"]) for c in chs]
+                              + [csv_field(c["name"] + "_SAT") for c in chs])]
             for k in idxs:
                 counts = st[k]
-                row = [fmt_time(time_of(seg, g, k)), str(k)]
+                row = [opt_time(time_of(seg, g, k)), str(k)]
                 for c, cnt in zip(chs, counts):
                     # S13: f64(offset) + (f64(scale) x f64(count)), two roundings
                     row.append(fmt_value(c["offset"] + c["scale"] * float(cnt)))
@@ -1022,11 +1220,10 @@ def write_outputs(dec, dfr, source, outdir):
             with open(os.path.join(outdir, fname(seg, g)), "w", newline="") as fh:
                 fh.write("\n".join(lines) + "\n")
             # gaps (S12)
-            hi_n = None
-            if last_seg_of_epoch[seg.epoch] is seg and seg.epoch in disarm:
-                n = disarm[seg.epoch]
-                ng_ = 0 if n == 0 else (n - 1) * grp["rate_hz"] // r0 + 1  # M3
-                hi_n = ng_ - 1
+            Ng = None
+            if has_end:
+                n = dec.end[seg.epoch]
+                Ng = 0 if n == 0 else (n - 1) * grp["rate_hz"] // r0 + 1  # M3
             if first_seg_of_epoch[seg.epoch] is seg:
                 lo = 0
             else:
@@ -1034,10 +1231,10 @@ def write_outputs(dec, dfr, source, outdir):
             gaps = []
             if lo is not None:
                 top = idxs[-1] if idxs else None
-                if hi_n is not None and (top is None or hi_n > top):
-                    top = hi_n
+                if Ng is not None and (top is None or Ng - 1 > top):
+                    top = Ng - 1
                 if top is not None:
-                    prev = lo - 1  # the last index known present (or before the range)
+                    prev = lo - 1
                     for k in idxs:
                         if k < lo:
                             continue
@@ -1054,18 +1251,18 @@ def write_outputs(dec, dfr, source, outdir):
             gjson.append({
                 "group": g,
                 "rate_hz": grp["rate_hz"],
-                "block_len": grp["block_len"],                   # not in O4 (vectors)
-                "channels": [c["name"] for c in chs],            # not in O4 (vectors)
+                "block_len": grp["block_len"],
                 "file": fname(seg, g),
+                "channels": [c["name"] for c in chs],
                 "sets": len(idxs),
                 "first_sample": idxs[0] if idxs else None,
                 "last_sample": idxs[-1] if idxs else None,
                 "sample_gaps": gap_json,
                 "sets_missing": sum(b - a + 1 for a, b in gaps),
-                "sets_expected": None if hi_n is None else hi_n + 1,  # not in O4 (vectors)
                 "duplicates_merged": seg.dups[g],
                 "duplicate_conflicts": seg.conflicts[g],
                 "replayed_sets": seg.replayed[g],
+                "sets_expected": Ng,
             })
         fw = desc["firmware"]
         table = []
@@ -1074,116 +1271,143 @@ def write_outputs(dec, dfr, source, outdir):
                 "name": c["name"], "part": c["part"],
                 "kind": KIND_NAMES.get(c["kind"], "Other(%d)" % c["kind"]),
                 "axis": AXIS_NAMES.get(c["axis"], "Other(%d)" % c["axis"]),
-                "group": c["group"],
                 "location": [F32(v) for v in c["location"]],
                 "range": F32(c["range"]), "scale": F32(c["scale"]),
-                "offset": F32(c["offset"]), "saturation": c["saturation"]})
+                "offset": F32(c["offset"]), "saturation": c["saturation"],
+                "group": c["group"]})
         g0 = gjson[0]
-        seg_json.append({
+        sj = {
             "file": fname(seg, 0),
             "epoch": seg.epoch,
-            "description_id": "%08x" % desc["id"],
             "model_id": desc["model_id"],
             "firmware": "%d.%d.%d" % fw,
             "sample_rate_hz": r0,
-            # O4 `channels` is not defined; the vectors (multi-rate) list group 0's channels
-            "channels": [c["name"] for c in seg.group_channels[0]],
-            "sets": g0["sets"],
-            "first_sample": g0["first_sample"],
-            "last_sample": g0["last_sample"],
-            "sample_gaps": g0["sample_gaps"],
-            "sets_missing": g0["sets_missing"],
-            "duplicates_merged": g0["duplicates_merged"],
-            "duplicate_conflicts": g0["duplicate_conflicts"],
-            "replayed_sets": g0["replayed_sets"],
-            "wire_version": desc["version"],                        # not in O4 (vectors)
-            "disarmed_sets": disarm.get(seg.epoch)                  # not in O4 (vectors)
-            if last_seg_of_epoch[seg.epoch] is seg else None,
-            "unsent_reported_by_firmware": seg.unsent,
-            "time_origin": "release" if seg.epoch in release else "armed",
-            "channel_table": table,
-            "groups": gjson,
-        })
+            "channels": [c["name"] for c in seg.group_channels[0]],  # O4: group 0's
+        }
+        for k in ("sets", "first_sample", "last_sample", "sample_gaps", "sets_missing",
+                  "duplicates_merged", "duplicate_conflicts", "replayed_sets"):
+            sj[k] = g0[k]
+        sj["unsent_reported_by_firmware"] = seg.unsent
+        sj["time_origin"] = "release" if seg.epoch in release_R else "armed"  # S11
+        sj["channel_table"] = table
+        sj["description_id"] = "%08x" % desc["id"]
+        sj["wire_version"] = desc["version"]
+        sj["disarmed_sets"] = dec.end[seg.epoch] if has_end else None
+        sj["groups"] = gjson
+        seg_json.append(sj)
 
     # events.csv (O3)
     lines = ["TIME,SAMPLE,SEGMENT,EVENT,DETAIL,SEQ,TIME_US,OFFSET"]
     for ev in dec.events:
-        seg = ev["segment"]
+        seg = event_segment(ev)
         name, detail = event_name_detail(ev)
-        t = "" if seg is None else fmt_time(time_of(seg, 0, ev["sample"]))
+        t = "" if seg is None else opt_time(time_of(seg, 0, ev["sample"]))
         lines.append(",".join([t, str(ev["sample"]), "" if seg is None else str(seg.number),
                                name, csv_field(detail), str(ev["seq"]), str(ev["time_us"]),
                                str(ev["offset"])]))
     with open(os.path.join(outdir, "events.csv"), "w", newline="") as fh:
         fh.write("\n".join(lines) + "\n")
 
-    # S12 completeness
-    truncated = dfr.truncated_at is not None
-    epochs = set(s.epoch for s in dec.segments) | set(
-        ev["epoch"] for ev in dec.events if ev["kind"] == 0)
-    E = max(epochs) if epochs else None
-    if truncated:
+    # S12 completeness: the last epoch is the current epoch at the end
+    if dfr.truncated:
         ended = "truncated"
-    elif E is None:
-        ended = "idle"
-    elif E in disarm:
+    elif dec.epoch in dec.end:
         ended = "disarmed"
     else:
         ended = "no_disarmed"
-    complete = (not truncated) and (E is None or E in disarm)
 
-    # not in O4: the vectors' "loss" / "loss_text", as far as they can be inferred (group 0,
-    # summed over segments; "at_least" when some epoch with a segment has no Disarmed)
-    received = sum(s["sets"] for s in seg_json)
-    missing = sum(s["sets_missing"] for s in seg_json)
-    basis = "disarmed" if all(s.epoch in disarm for s in dec.segments) else "at_least"
-    loss = {"received": received, "missing": missing,
-            "expected": received + missing if basis == "disarmed" else None,
-            "basis": basis, "undescribed": dec.undescribed_sets,
-            "frames_missing": dec.frames_missing, "unknown_encoding": dec.unknown_encoding_sets}
-    loss_text = ("%d missing" % missing if basis == "disarmed" else
-                 "at least %d missing (no Disarmed event: the end of sampling unknown)" % missing)
+    # O6 loss, epoch by epoch (group 0)
+    per_epoch = {}
+    for seg, sj in zip(dec.segments, seg_json):
+        rm = per_epoch.setdefault(seg.epoch, [0, 0])
+        rm[0] += sj["sets"]
+        rm[1] += sj["sets_missing"]
+    received = sum(v[0] for v in per_epoch.values())
+    missing = sum(v[1] for v in per_epoch.values())
+    expected = 0
+    no_estimate = False
+    for ep, (rec, mis) in per_epoch.items():
+        if ep in dec.end:
+            exp_e = dec.end[ep]
+        else:
+            exp_e = None
+            T = dec.epoch_T.get(ep)
+            if T is not None:
+                r = first_seg_of_epoch[ep].desc["groups"][0]["rate_hz"]
+                est = math.floor((T * 1e-6) * r)
+                if est > rec + mis:
+                    exp_e = est
+            if exp_e is None:
+                no_estimate = True
+        if exp_e is None or expected is None:
+            expected = None
+        else:
+            expected += exp_e
+    if not per_epoch:
+        basis, expected = "unknown", None
+    elif all(ep in dec.end for ep in per_epoch):
+        basis = "disarmed"
+    elif no_estimate:
+        basis = "at_least"
+    else:
+        basis = "estimated"
+    dropped_sets = dec.dropped["stored_sets"] + dec.dropped["segment_sets"]
+    loss = {"received": received, "missing": missing, "expected": expected, "basis": basis,
+            "undescribed": dec.undescribed_sets, "frames_missing": dec.frames_missing,
+            "unknown_encoding": dec.unknown_encoding_sets, "dropped": dropped_sets}
+    F = dec.frames_missing
+    if basis == "disarmed":
+        text = "%d missing" % missing
+    else:
+        if basis == "estimated":
+            X = max(0, expected - received)
+            text = ("at least %d missing (no Disarmed event; the rate \u00d7 the firmware clock "
+                    "suggest about %d in all)" % (missing, X))
+        elif basis == "at_least":
+            text = "at least %d missing (no Disarmed event: the end of sampling unknown)" % missing
+        else:
+            text = "missing unknown (no set could be put into units)"
+        if F > 0:
+            text = text[:-1] + "; %d frames lost per sequence numbers)" % F
+    if dec.undescribed_sets:
+        text += ", %d more arrived without their Description" % dec.undescribed_sets
+    if dec.unknown_encoding_sets:
+        text += ", %d in blocks of an unknown encoding" % dec.unknown_encoding_sets
+    if dropped_sets:
+        text += ", %d more arrived but were dropped at the memory limits" % dropped_sets
+
     link = {
         "source": source,
-        "complete": complete,
-        # --reference-quirks: the vectors write null where S12 says "disarmed"
-        "ended": None if (dec.quirks and ended == "disarmed") else ended,
-        "truncated_at": dfr.truncated_at,
+        "complete": ended == "disarmed",
+        "ended": ended,
+        "truncated_at": len(dfr.data) if dfr.truncated else None,
         "bytes": len(dfr.data),
         "frames_good": dfr.frames_good,
         "frames_bad": dfr.frames_bad,
         "frames_recovered": dfr.frames_recovered,
         "bytes_skipped": dfr.bytes_skipped,
         "idle_bytes": dfr.idle_bytes,
-        "rejected": dict(sorted(dfr.rejected.items())),
+        "rejected": byte_order(dfr.rejected),
+        "wire_versions": {str(k): v for k, v in sorted(dfr.wire_versions.items())},
         "extended_frames": dec.extended_frames,
-        "unknown_frames": {k: dict(sorted(v.items(), key=lambda kv: int(kv[0])))
-                           for k, v in list(dec.unknown_frames.items())
-                           + [("encoding", dec.unknown_encoding_codes)]},  # encoding: vectors
-        "unknown_encoding": dec.unknown_encoding,
-        "unknown_encoding_sets": dec.unknown_encoding_sets,  # not in O4 (vectors)
-        "wire_versions": {str(k): v for k, v in sorted(dfr.wire_versions.items())},  # not in O4
+        "unknown_frames": {k: byte_order(v) for k, v in dec.unknown_frames.items()},
+        "unknown_encoding_sets": dec.unknown_encoding_sets,
         "sequence_gaps": dec.sequence_gaps,
         "frames_missing": dec.frames_missing,
         "firmware_restarts": dec.restarts,
-        "epochs": dec.epoch + 1,  # not in O4 (vectors: epochs 0 .. the last)
+        "epochs": dec.epoch + 1,
         "undescribed_sets": dec.undescribed_sets,
-        "undescribed": dict(sorted(dec.undescribed.items())),
+        "undescribed": byte_order(dec.undescribed),
         "mismatched_blocks": dec.mismatched_blocks,
-        "jumps": dec.jumps,
         "uplink_commands_seen": dec.uplink_commands,
         "loss": loss,
-        "loss_text": loss_text,
+        "loss_text": text,
+        "link_ber": dfr.link_ber(),
+        "limits": {"dropped": dict(dec.dropped), "messages": [m for _, m in dec.messages]},
         "segments": seg_json,
     }
     with open(os.path.join(outdir, "link.json"), "w") as fh:
         fh.write(to_json(link))
-
-
-def next_stored(idxs, k):
-    import bisect
-    i = bisect.bisect_left(idxs, k)
-    return idxs[i] if i < len(idxs) else None
 
 
 def preload(dec, path):
@@ -1193,7 +1417,8 @@ def preload(dec, path):
     d.run()
     for kind, f in d.items:
         if kind == "frame" and f.ftype == 0 and f.unknown is None:
-            dec.known[f.desc["id"]] = f.desc
+            if f.desc["id"] not in dec.known and len(dec.known) < DESCRIPTIONS_LIMIT:
+                dec.known[f.desc["id"]] = f.desc
 
 
 def main(argv=None):
@@ -1201,16 +1426,15 @@ def main(argv=None):
     ap.add_argument("capture")
     ap.add_argument("--out", required=True)
     ap.add_argument("--descriptions", action="append", default=[])
-    ap.add_argument("--reference-quirks", action="store_true",
-                    help="reproduce what the vectors show where they contradict the spec "
-                         "(event segments before the first block; ended null)")
+    ap.add_argument("--write-anyway", action="store_true",
+                    help="O0: write events.csv and link.json even when freedrop decode would "
+                         "write nothing (exit status 2 all the same), as the vectors hold them")
     a = ap.parse_args(argv)
     with open(a.capture, "rb") as fh:
         data = fh.read()
     dfr = Deframer(data)
     dfr.run()
     dec = Decoder()
-    dec.quirks = a.reference_quirks
     for p in a.descriptions:
         preload(dec, p)
     for kind, obj in dfr.items:
@@ -1219,8 +1443,17 @@ def main(argv=None):
         else:
             dec.on_refused(obj)
     dec.finish()
-    write_outputs(dec, dfr, os.path.basename(a.capture), a.out)
-    return 0
+    # O0: nothing written, status 2, when no frame was taken, or no segment and a refused
+    # Description or undescribed sets
+    refuse = dfr.frames_good == 0 or (not dec.segments and (
+        dfr.rejected.get("description", 0) > 0 or dec.undescribed_sets > 0))
+    if refuse and not a.write_anyway:
+        print("nothing decoded", file=sys.stderr)
+        return 2
+    write_outputs(dec, dfr, a.capture, a.out)
+    if refuse:
+        return 2
+    return 1 if dfr.truncated else 0
 
 
 if __name__ == "__main__":
