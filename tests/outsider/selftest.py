@@ -67,13 +67,17 @@ def event(sample, kind, fields=b"", replay=False):
     return varint(sample) + bytes([1 if replay else 0]) + varint(kind) + fields
 
 
+LAST = {}
+
+
 def run(stream):
+    """Decode stream (with --write-anyway, O0); LAST["rc"] is the exit status."""
     with tempfile.TemporaryDirectory() as tmp:
         cap = os.path.join(tmp, "capture.bin")
         with open(cap, "wb") as fh:
             fh.write(stream)
         out = os.path.join(tmp, "out")
-        D.main([cap, "--out", out])
+        LAST["rc"] = D.main([cap, "--out", out, "--write-anyway"])
         res = {}
         for f in os.listdir(out):
             with open(os.path.join(out, f)) as fh:
@@ -277,22 +281,100 @@ st += wire(header(13, 0, 1, 1) + varint(0) + varint(2) + bytes([1]) + varint(0) 
            + varint(0) + b"\x00" + varint(4) + struct.pack("<hh", 1, 2))
 r = run(st)
 lk = r["link.json"]
-check("S9: one jump, two segments of (epoch 1, id1) + one v1 segment",
-      lk["jumps"] == 1 and [x["epoch"] for x in lk["segments"]] == [1, 1, 1])
-check("S15: two mismatched blocks, one of unknown encoding",
-      lk["mismatched_blocks"] == 2 and lk["unknown_encoding"] == 1)
-check("D5: refused Description rejected, its sets undescribed",
+check("S9: one jump (S9: not in link.json): two segments of (epoch 1, id1) + one v1 segment",
+      "jumps" not in lk and [x["epoch"] for x in lk["segments"]] == [1, 1, 1]
+      and lk["segments"][1]["first_sample"] == 1 << 25)
+check("S15: two mismatched blocks; one of unknown encoding counted at arrival",
+      lk["mismatched_blocks"] == 2 and lk["unknown_encoding_sets"] == 5
+      and lk["unknown_frames"]["encoding"] == {"7": 1})
+check("D5/S8: refused Description rejected, its sets held and undescribed",
       lk["rejected"].get("description") == 1 and lk["undescribed"] == {"%08x" % id_bad: 4})
-check("S5: 17,000 bytes without a delimiter: one chopped run + the rest",
+check("S5: 17,000 bytes without a delimiter: one chopped run of 8,359 + the rest too_long",
       lk["rejected"].get("too_long") == 2)
-check("C3: two commands seen, one unknown", lk["uplink_commands_seen"] == 2
-      and lk["unknown_frames"]["command"] == {"9": 1})
+check("C3: one known command seen; the unknown one only in unknown_frames.command",
+      lk["uplink_commands_seen"] == 1 and lk["unknown_frames"]["command"] == {"9": 1})
 check("G1: the extended Description counted", lk["extended_frames"] == 1)
-check("S12: Disarmed unwrapped against the jumped segment; complete",
-      lk["complete"] is True and lk["segments"][1]["groups"][0]["sets_missing"] == 0)
+check("S12: the end applies to the epoch's last-created segment (the v1 one); complete",
+      lk["complete"] is True and lk["ended"] == "disarmed"
+      and lk["segments"][1]["groups"][0]["sets_missing"] == 0
+      and lk["segments"][1]["disarmed_sets"] is None
+      and lk["segments"][2]["disarmed_sets"] == (1 << 25 | 20))
 check("S5a: bytes accounted", lk["bytes"] == len(st))
 check("A: a version-1 segment after version-2 ones", lk["segments"][2]["sets"] == 2
       and r["telemetry-3.csv"].splitlines()[1].startswith("0.0000000,0,1,"))
+check("O7: link_ber > 0 with bad runs", isinstance(lk["link_ber"], float) and lk["link_ber"] > 0)
+
+# S14a: a version-2 event before the epoch's first block gets the epoch's first segment
+fr = [header(0, 0, 0) + d1, header(1, 0, 2) + event(0, 0), header(2, 5000, 2) + event(10, 1),
+      header(3, 0, 1) + samples(id1, 0, 0, [[1]] * 25),
+      header(4, 12500, 1) + samples(id1, 0, 25, [[1]] * 25)]
+r = run(b"".join(wire(f) for f in fr))
+lk = r["link.json"]
+ev = r["events.csv"].splitlines()
+check("S14a: Armed and Release before any block: segment 1 and a TIME",
+      ev[1] == "-0.0050000,0,1,ARMED,,1,0,%d" % len(wire(fr[0]))
+      and ev[2].startswith("0.0000000,10,1,RELEASE,,2,5000,"))
+check("S12/O6: no Disarmed: no_disarmed, incomplete, estimated from the firmware clock",
+      lk["ended"] == "no_disarmed" and lk["complete"] is False and LAST["rc"] == 0
+      and lk["loss"]["basis"] == "at_least"
+      and lk["loss_text"] == "at least 0 missing (no Disarmed event: the end of sampling unknown)")
+# O6 estimated: T = 40,000 us at 2,000 sets/s -> 80 > 50 received
+fr2 = fr + [header(5, 40000, 2) + event(12, 4, varint(3700) + zz16(-5))]
+r = run(b"".join(wire(f) for f in fr2))
+lk = r["link.json"]
+check("O6: basis estimated, expected 80",
+      lk["loss"]["basis"] == "estimated" and lk["loss"]["expected"] == 80
+      and lk["loss_text"] == "at least 0 missing (no Disarmed event; the rate \u00d7 the "
+                             "firmware clock suggest about 30 in all)")
+check("O3: HOUSEKEEPING -0.05 degC, quoted (O1a)",
+      r["events.csv"].splitlines()[3].split(",", 4)[4].startswith('"battery 3700 mV, -0.05 degC"'))
+check("O7: no bad run: link_ber 0.0", lk["link_ber"] == 0.0)
+
+# S4: a refused Description is rejected whole, not searched; S3: cut short, trailing_partial
+w_bad = wire(header(0, 0, 0) + bad_desc)
+r = run(w_bad + wire(fr[1]) + w_bad[:-1])
+lk = r["link.json"]
+check("S4/S3: refused Description: description (whole); cut one: trailing_partial (whole)",
+      lk["rejected"] == {"description": 1, "trailing_partial": 1}
+      and lk["bytes_skipped"] == 2 * len(w_bad) - 1 and lk["ended"] == "truncated"
+      and lk["truncated_at"] == 2 * len(w_bad) - 1 + len(wire(fr[1])))
+check("O0: no segment and a refused Description: exit status 2", LAST["rc"] == 2)
+
+# S4b: only the first 64 candidates are tried.  A piece made of 70 false candidates
+# (code chains that reach L, version byte 2, bad CRC) followed by a frame: the frame's own
+# start is candidate 71 -> not found.  With 10 false ones it is found.
+good = wire(fr[1])[:-1]
+
+
+def false_candidates(k):
+    # "03 02 55" repeated: each 03 at position i chains i -> i+3 -> ...: reaches the end
+    # exactly when the rest is a chain too
+    return bytes([0x03, 0x02, 0x55]) * k
+
+
+for k, found in ((10, True), (70, False)):
+    # a leading byte so that candidate i >= 1 holds; 01 is a one-byte block (chain +1)
+    body = bytes([0x01]) + false_candidates(k) + good
+    r = run(wire(fr[0]) + body + b"\x00")
+    lk = r["link.json"]
+    check("S4b: %d false candidates before the frame: %s" % (k, "found" if found else "not tried"),
+          (lk["frames_recovered"] == 1) == found)
+
+# A4: a refused version-1 Description drops the v1 blocks held before it; blocks after it are
+# undescribed at once; S8a/A8: v1 events before any block have no segment
+v1bad = bytes([0, 1, 0]) + s("V1") + varint(1000) + varint(10) + varint(0) + varint(1) \
+    + s("X") + s("P") + varint(0) + varint(0) + f32(0) * 3 + f32(1) + f32(0.0) + f32(0) + zz16(100)
+v1blk = varint(0) + varint(2) + bytes([1]) + varint(0) + varint(0) + varint(0) + b"\x00" \
+    + varint(4) + struct.pack("<hh", 1, 2)
+st = (wire(header(0, 0, 2, 1) + varint(0) + varint(0)) + wire(header(1, 0, 1, 1) + v1blk)
+      + wire(header(2, 0, 0, 1) + v1bad) + wire(header(3, 0, 1, 1) + v1blk)
+      + wire(header(4, 0, 0, 1) + v1d) + wire(header(5, 100, 1, 1) + v1blk))
+r = run(st)
+lk = r["link.json"]
+check("A4: held v1 blocks dropped at a refused v1 Description, later ones undescribed",
+      lk["undescribed"] == {"00000000": 4} and lk["segments"][0]["sets"] == 2)
+check("A8: a v1 Armed before any block: no TIME, no SEGMENT",
+      r["events.csv"].splitlines()[1] == ",0,,ARMED,,0,0,0")
 
 print("%d failed" % fails)
 sys.exit(1 if fails else 0)
