@@ -200,7 +200,9 @@ pub struct Assembly {
     by_key: BTreeMap<(u32, DescriptionId), usize>,
     event_keys: BTreeSet<(u32, u64, [u64; 5])>,
     epoch_ends: BTreeMap<u32, u64>,
-    epoch_times: BTreeMap<u32, u64>,
+    /// Per epoch, from its live sample frames: the arming instant they imply (time_us less
+    /// first_sample samples) and the end of the last, firmware µs.
+    epoch_spans: BTreeMap<u32, (f64, f64)>,
     /// Per epoch: the index in `events` of its first Release received, and the smallest
     /// Release index.
     releases: BTreeMap<u32, (usize, u64)>,
@@ -309,7 +311,7 @@ impl Assembly {
     pub fn push_item(&mut self, it: &Item) {
         match it {
             Item::Good(g) => self.push(g),
-            Item::Bad(b) if b.reason == Reject::Wire(BAD_DESCRIPTION) && self.last_version != 2 => {
+            Item::Bad(b) if b.reason == Reject::Wire(BAD_DESCRIPTION) && b.version == Some(1) => {
                 self.v1_current = None;
                 self.current = None;
                 self.v1_refused = true;
@@ -487,6 +489,27 @@ impl Assembly {
     /// Put a block into the segment of (epoch, id).
     fn add(&mut self, epoch: u32, id: DescriptionId, s: &Samples, time_us: u64) {
         let sets = s.sets();
+        // S15: a block that does not fit its Description is not used — and makes no segment
+        if let Some(d) = self.descriptions.get(&id) {
+            let n = d.group_channels(s.group).count();
+            if usize::from(s.group) >= d.groups.len() || s.channels != n || n == 0 || sets == 0 {
+                self.mismatched_blocks += 1;
+                return;
+            }
+        }
+        if !s.replay
+            && let Some(rate) = self
+                .descriptions
+                .get(&id)
+                .and_then(|d| d.group_rate(s.group))
+                .filter(|&r| r > 0)
+        {
+            let per = 1e6 / f64::from(rate);
+            let t = time_us as f64;
+            let (t0, t1) = (t - f64::from(s.first_sample) * per, t + sets as f64 * per);
+            let span = self.epoch_spans.entry(epoch).or_insert((t0, t1));
+            *span = (span.0.min(t0), span.1.max(t1));
+        }
         let Some(si) = self.segment_for(epoch, id) else {
             self.dropped.segment_sets += sets as u64;
             return;
@@ -609,13 +632,18 @@ impl Assembly {
         }
         self.last = Some((g.seq, g.time_us));
         self.max_time_us = self.max_time_us.max(g.time_us);
-        let t = self.epoch_times.entry(self.epoch).or_default();
-        *t = (*t).max(g.time_us);
     }
 
     /// Take one good frame.
     pub fn push(&mut self, g: &Good) {
-        self.sequence(g);
+        // C3: the ground numbers its commands with a counter of its own: they take no part in
+        // the firmware's sequence numbers
+        if !matches!(
+            g.content,
+            Content::Command(_) | Content::Skipped(Skip::Command(_))
+        ) {
+            self.sequence(g);
+        }
         self.last_version = g.version;
         match &g.content {
             Content::Description(d) => {
@@ -630,7 +658,7 @@ impl Assembly {
                     for h in std::mem::take(&mut self.v1_pending) {
                         self.held_values -= h.samples.counts.len();
                         self.take_undescribed(DescriptionId::default(), h.samples.sets() as u64);
-                        self.add(self.epoch, d.id, &h.samples, h.time_us);
+                        self.add(h.epoch, d.id, &h.samples, h.time_us);
                     }
                 } else {
                     self.describe(d.clone());
@@ -830,9 +858,14 @@ impl Assembly {
         self.epoch_ends.get(&epoch).copied()
     }
 
-    /// The latest firmware time heard in an epoch, µs.
+    /// How long an epoch sampled as far as its live sample frames show, µs: from the arming
+    /// instant they imply (a block's time less its first sample's offset) to the end of the
+    /// last (its time plus its samples) — not the Descriptions and replays that follow the
+    /// drop.
     pub fn epoch_time_us(&self, epoch: u32) -> Option<u64> {
-        self.epoch_times.get(&epoch).copied()
+        self.epoch_spans
+            .get(&epoch)
+            .map(|&(t0, t1)| (t1 - t0).max(0.0).round() as u64)
     }
 
     /// What can be said of the sets of group 0 (base sets) lost ([`Loss`]).
@@ -864,7 +897,7 @@ impl Assembly {
             let expected = match self.disarmed(*e) {
                 Some(n) => Some(n),
                 None => {
-                    // rate × duration: the firmware clock of the epoch's last frame
+                    // rate × duration: the span of its live sample frames
                     let rate = segs.first().map_or(0, |s| s.description.sample_rate_hz);
                     let est = self
                         .epoch_time_us(*e)
@@ -1384,6 +1417,7 @@ mod tests {
             offset: 25,
             len: 10,
             reason: Reject::Wire(BAD_DESCRIPTION),
+            version: Some(1),
         });
         let mut a = Assembly::new();
         a.push_item(&Item::Good(good(0, Content::Description(desc()))));

@@ -330,7 +330,7 @@ struct LinkSummary<'a> {
     complete: bool,
     /// Why not complete: "truncated" (the capture ends inside a frame) or "no_disarmed" (the
     /// last epoch has no Disarmed event); None when complete.
-    ended: Option<&'static str>,
+    ended: &'static str,
     truncated_at: Option<u64>,
     bytes: u64,
     frames_good: u64,
@@ -392,14 +392,16 @@ pub fn time_of(a: &Assembly, i: usize, g: u8, k: u64) -> Option<f64> {
     })
 }
 
-/// The segment an event belongs to: the one current when it arrived; for a version-2 event
-/// that arrived before any, its epoch's first segment.
+/// The segment an event belongs to (S14a): a version-2 event's is its epoch's first segment;
+/// a version-1 event's the one current when it arrived (A8).
 pub fn event_segment(a: &Assembly, e: &crate::assemble::EventRecord) -> Option<usize> {
-    e.segment.or_else(|| {
-        (e.version != 1)
-            .then(|| a.segments.iter().position(|s| s.epoch == e.epoch))
-            .flatten()
-    })
+    if e.version == 1 {
+        // A8: the segment current when it arrived
+        e.segment
+    } else {
+        // S14a: its epoch's first segment
+        a.segments.iter().position(|s| s.epoch == e.epoch)
+    }
 }
 
 /// The file of group `g` of segment `i` (0-based).
@@ -504,15 +506,15 @@ fn gap_summaries(a: &Assembly, i: usize, g: u8, gaps: &[SampleGap]) -> Vec<GapSu
         .collect()
 }
 
-/// Whether the capture is complete (S12), and if not why: it ended inside a frame, or its
-/// last epoch has no Disarmed event.
-pub fn ended(d: &Deframer, a: &Assembly) -> Option<&'static str> {
+/// How the capture ended (S12): `"disarmed"` (complete: not cut inside a frame, its last
+/// epoch ended by a Disarmed event), `"truncated"` (it ends inside a frame) or `"no_disarmed"`.
+pub fn ended(d: &Deframer, a: &Assembly) -> &'static str {
     if d.truncated() {
-        Some("truncated")
+        "truncated"
     } else if a.disarmed(a.epoch).is_none() {
-        Some("no_disarmed")
+        "no_disarmed"
     } else {
-        None
+        "disarmed"
     }
 }
 
@@ -601,7 +603,7 @@ pub fn write_outputs(
     let loss = a.loss();
     let summary = LinkSummary {
         source,
-        complete: ended.is_none(),
+        complete: ended == "disarmed",
         ended,
         truncated_at,
         bytes: d.stats.bytes,
@@ -859,9 +861,7 @@ pub fn summary(source: &str, dir: &Path, d: &Deframer, asm: &Assembly) -> String
     for m in &asm.messages {
         text.push_str(&format!("limit reached — {m}\n"));
     }
-    if let Some(why) = ended(d, asm)
-        && why == "no_disarmed"
-    {
+    if ended(d, asm) == "no_disarmed" {
         text.push_str(
             "the last arming has no Disarmed event: the capture may have stopped before sampling did (link.json: \"complete\": false)\n",
         );

@@ -118,6 +118,16 @@ impl DescriptionInfo {
         if let Some(g) = self.groups.iter().position(|g| g.rate_hz == 0) {
             return Some(format!("group {g}: rate_hz is 0"));
         }
+        if self.version != 1 {
+            // D5: a channel at least, and no group faster than the base group
+            if self.channels.is_empty() {
+                return Some("no channel".into());
+            }
+            let base = self.groups.first().map_or(0, |g| g.rate_hz);
+            if let Some(g) = self.groups.iter().position(|g| g.rate_hz > base) {
+                return Some(format!("group {g}: rate_hz above the base group's {base}"));
+            }
+        }
         self.channels.iter().find_map(|c| {
             if usize::from(c.group) >= self.groups.len() {
                 return Some(format!(
@@ -279,6 +289,8 @@ pub struct Bad {
     pub len: usize,
     /// Why.
     pub reason: Reject,
+    /// The version byte of a refused Description (it passed its CRC); None for others.
+    pub version: Option<u8>,
 }
 
 /// What the deframer produces.
@@ -377,6 +389,12 @@ fn block_counts(
     channels: u8,
     encoding: wire::Encoding,
 ) -> Result<Result<Vec<i16>, u32>, WireError> {
+    // B3: 1 to 256 sets of 1 to 16 channels, whatever the encoding
+    if !(1..=wire::MAX_SETS).contains(&usize::from(sets))
+        || !(1..=wire::MAX_CHANNELS).contains(&usize::from(channels))
+    {
+        return Err(WireError::BadBlock);
+    }
     if let wire::Encoding::Other(code) = encoding {
         return Ok(Err(code));
     }
@@ -684,6 +702,7 @@ impl Deframer {
             offset,
             len,
             reason,
+            version: None,
         }));
     }
 
@@ -750,6 +769,12 @@ impl Deframer {
         if refused(whole) {
             // a whole frame that passed its CRC: nothing to recover in it
             self.reject(out, offset, piece.len() + delim, reason);
+            // its version byte (A4: only a version-1 one ends the Description in force)
+            let mut buf = piece.to_vec();
+            if let (Some(Item::Bad(b)), Ok(body)) = (out.last_mut(), wire::framing::open(&mut buf))
+            {
+                b.version = body.first().copied();
+            }
             return;
         }
         // HEAD: a valid frame at the start, its delimiter corrupted

@@ -44,7 +44,7 @@ fn decodes_into_engineering_units() {
     let link: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("link.json")).unwrap()).unwrap();
     assert_eq!(link["frames_good"], 14);
-    assert_eq!(link["ended"], serde_json::Value::Null);
+    assert_eq!(link["ended"], "disarmed");
     assert_eq!(link["frames_bad"], 0);
     assert_eq!(link["complete"], true);
     assert_eq!(link["segments"][0]["sets"], 100);

@@ -211,7 +211,7 @@ fn a_clean_capture_decodes_whole_and_complete() {
     assert!(a.segments[0].gaps().is_empty());
     let (dir, link) = outputs(&d, &a);
     assert_eq!(link["complete"], true);
-    assert_eq!(link["ended"], serde_json::Value::Null);
+    assert_eq!(link["ended"], "disarmed");
     assert_eq!(link["wire_versions"]["2"], 14);
     assert_eq!(
         link["segments"][0]["description_id"],
@@ -402,10 +402,12 @@ fn unknown_types_kinds_commands_and_encodings_are_skipped_and_counted() {
         0x14,
         0x33,
     ]));
-    s.extend(raw_frame(&[0x02, seq as u8 + 2, 0x00, 0x03, 0x1E]));
+    // an uplink command, numbered by the ground's own counter: no part of the firmware's
+    // sequence (C3)
+    s.extend(raw_frame(&[0x02, 0x00, 0x00, 0x03, 0x1E]));
     // a block of samples 30–39 in encoding 7
     s.extend(frame(
-        seq + 3,
+        seq + 2,
         Body::Samples(SampleBlock {
             description: d.id().unwrap(),
             group: 0,
@@ -419,13 +421,13 @@ fn unknown_types_kinds_commands_and_encodings_are_skipped_and_counted() {
             data: &[1, 2, 3],
         }),
     ));
-    s.extend(block(seq + 4, &d, 0, 40, 10, false));
-    s.extend(event(seq + 5, 50, EventKind::Disarmed, false));
+    s.extend(block(seq + 3, &d, 0, 40, 10, false));
+    s.extend(event(seq + 4, 50, EventKind::Disarmed, false));
     let (df, a) = decode_bytes(&s);
     assert_eq!(df.stats.frames_bad, 0);
     assert!(
-        a.seq_gaps.is_empty(),
-        "skipped frames still count in sequence"
+        a.seq_gaps.is_empty() && a.restarts == 0,
+        "skipped frames still count in sequence, commands do not"
     );
     let u = &df.stats.unknown;
     assert_eq!(u.frame_type.get("9"), Some(&1));
