@@ -675,7 +675,7 @@ class Decoder:
         self.epoch = 0
         self.last_time_us = None
         self.max_time_us = None   # A5: greatest time_us since start or last restart
-        self.epoch_T = {}         # O6: epoch -> greatest time_us while it was current
+        self.epoch_span = {}      # O6: epoch -> [t0, t1] of its live sample frames
         self.known = {}           # id -> desc (valid)
         self.held = []            # S8: [id, epoch, samples, frame]
         self.held_counts = 0
@@ -756,6 +756,19 @@ class Decoder:
         x = s["first"]
         n = s["n"]
         C = s["c"]
+        if not s["replay"]:
+            # O6: the span of the epoch's live sample frames, over every block with replay 0
+            # that S8 places for the epoch and S15 does not refuse (also when S16 then turns
+            # it away); binary64, left to right; first_sample as on the wire
+            rg = float(desc["groups"][g]["rate_hz"])
+            t0 = float(s["time_us"]) - float(x) * 1e6 / rg
+            t1 = float(s["time_us"]) + float(n) * 1e6 / rg
+            sp = self.epoch_span.get(epoch)
+            if sp is None:
+                self.epoch_span[epoch] = [t0, t1]
+            else:
+                sp[0] = min(sp[0], t0)
+                sp[1] = max(sp[1], t1)
         seg = self.seg_of.get((epoch, desc["id"]))
         start = x
         jump = False
@@ -867,11 +880,6 @@ class Decoder:
         prev_max_time = self.max_time_us
         if self.max_time_us is None or f.time_us > self.max_time_us:
             self.max_time_us = f.time_us
-        # O6: T of the current epoch (a live Armed counts for the epoch before it: the epoch
-        # is incremented in on_event, after this)
-        t = self.epoch_T.get(self.epoch)
-        if t is None or f.time_us > t:
-            self.epoch_T[self.epoch] = f.time_us
         if f.unknown is not None:
             self.count_unknown(*f.unknown)  # G2
             return
@@ -1331,8 +1339,11 @@ def write_outputs(dec, dfr, source, outdir):
             exp_e = dec.end[ep]
         else:
             exp_e = None
-            T = dec.epoch_T.get(ep)
-            if T is not None:
+            sp = dec.epoch_span.get(ep)
+            if sp is not None:
+                # O6: T = t1 - t0 rounded to a whole us (half away from zero: the rounding is
+                # not stated), r = r0 of the epoch's first segment
+                T = round_half_away(sp[1] - sp[0])
                 r = first_seg_of_epoch[ep].desc["groups"][0]["rate_hz"]
                 est = math.floor((T * 1e-6) * r)
                 if est > rec + mis:

@@ -318,14 +318,16 @@ check("S12/O6: no Disarmed: no_disarmed, incomplete, estimated from the firmware
       lk["ended"] == "no_disarmed" and lk["complete"] is False and LAST["rc"] == 0
       and lk["loss"]["basis"] == "at_least"
       and lk["loss_text"] == "at least 0 missing (no Disarmed event: the end of sampling unknown)")
-# O6 estimated: T = 40,000 us at 2,000 sets/s -> 80 > 50 received
-fr2 = fr + [header(5, 40000, 2) + event(12, 4, varint(3700) + zz16(-5))]
+# O6 estimated (main's O6: T = the span of the live sample frames): the second block's
+# time_us 40,000 instead of 12,500: t0 = 0, t1 = 40,000 + 25 x 500 = 52,500 us -> 105 > 50
+fr2 = fr[:4] + [header(4, 40000, 1) + samples(id1, 0, 25, [[1]] * 25),
+                header(5, 40000, 2) + event(12, 4, varint(3700) + zz16(-5))]
 r = run(b"".join(wire(f) for f in fr2))
 lk = r["link.json"]
-check("O6: basis estimated, expected 80",
-      lk["loss"]["basis"] == "estimated" and lk["loss"]["expected"] == 80
+check("O6: basis estimated, expected 105",
+      lk["loss"]["basis"] == "estimated" and lk["loss"]["expected"] == 105
       and lk["loss_text"] == "at least 0 missing (no Disarmed event; the rate \u00d7 the "
-                             "firmware clock suggest about 30 in all)")
+                             "firmware clock suggest about 55 in all)")
 check("O3: HOUSEKEEPING -0.05 degC, quoted (O1a)",
       r["events.csv"].splitlines()[3].split(",", 4)[4].startswith('"battery 3700 mV, -0.05 degC"'))
 check("O7: no bad run: link_ber 0.0", lk["link_ber"] == 0.0)
