@@ -597,7 +597,8 @@ class Deframer:
 
     def link_ber(self):
         """O7: maximum-likelihood bit error rate, golden-section search on log10 p."""
-        if not self.any_piece:
+        # O7: null when no piece is counted in good or bad (leading/trailing partials are not)
+        if not any(self.good) and not any(self.bad):
             return None
         if not any(self.bad):
             return 0.0

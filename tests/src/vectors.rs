@@ -389,7 +389,7 @@ pub fn all() -> Vec<Vector> {
     });
     out.push(Vector {
         name: "refused-description",
-        about: "The clean-rice capture with every Description replaced by one whose first channel has a scale of 0 (it passes its CRC but cannot put counts into units) and every sample frame naming that one's id: each Description is refused and counted (reason description), the sets stay undescribed, and nothing is decoded — `freedrop decode` exits 2 on it (D5, S8).",
+        about: "The clean-rice capture with every Description replaced by one whose first channel has a scale of 0 (it passes its CRC but cannot put counts into units) and every sample frame naming that one's id: each Description is refused and counted (reason description), the sets stay undescribed, and nothing is decoded — `freedrop decode` exits 2 on it and writes nothing (O0); the files beside it are what the decoder library writes of it all the same, for a decoder that reports such a capture (D5, S8).",
         bytes: {
             let fs = frames(&rice().stream(|b| b));
             let reencode = |body: Body<'_>, like: &wire::Frame<'_>| -> Option<Vec<u8>> {
