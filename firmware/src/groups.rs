@@ -149,13 +149,16 @@ impl Plan {
 
     /// The groups as the self-description states them.
     pub fn wire_groups(&self) -> heapless::Vec<Group, MAX_GROUPS> {
-        self.groups
-            .iter()
-            .map(|g| Group {
+        // pushed one by one: heapless's `collect` panics on overflow (it cannot here, the plan
+        // holds at most MAX_GROUPS, but the board build must link no panicking path)
+        let mut out = heapless::Vec::new();
+        for g in &self.groups {
+            let _ = out.push(Group {
                 rate_hz: g.rate.hz,
                 block_len: g.block_len,
-            })
-            .collect()
+            });
+        }
+        out
     }
 }
 

@@ -3,7 +3,7 @@
 //! into an `embedded-hal-nb` serial port; and the uplink receiver, which cuts the incoming bytes
 //! at 0x00 and decodes commands (`shared::wire`).
 use embedded_hal_nb::serial::Write;
-use freedrop_shared::wire::{self, Body, Command};
+use freedrop_shared::wire::{self, Command};
 use heapless::Deque;
 
 /// Bytes of encoded frames waiting for the link.
@@ -104,18 +104,8 @@ impl Uplink {
         let result = if self.overflow || self.buf.is_empty() {
             None
         } else {
-            match wire::decode_frame(&mut self.buf) {
-                Ok(wire::Decoded::Frame {
-                    frame:
-                        wire::Frame {
-                            body: Body::Command(c),
-                            ..
-                        },
-                    ..
-                }) => Some(c),
-                // (a command of a later version is skipped, counted as rejected)
-                _ => None,
-            }
+            // (a command of a later version is skipped, counted as rejected)
+            wire::decode_command(&mut self.buf).ok().map(|(_, c)| c)
         };
         if result.is_none() && (self.overflow || !self.buf.is_empty()) {
             self.rejected = self.rejected.wrapping_add(1);
@@ -168,7 +158,7 @@ mod tests {
                 version: VERSION,
                 seq: 1,
                 time_us: 0,
-                body: Body::Command(Command::Ping { token: 7 }),
+                body: wire::Body::Command(Command::Ping { token: 7 }),
             },
             &mut buf,
         )

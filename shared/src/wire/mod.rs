@@ -504,6 +504,26 @@ pub fn decode_frame(buf: &mut [u8]) -> Result<Decoded<'_>, WireError> {
     }
 }
 
+/// Decode one uplink command frame from its COBS bytes (without the 0x00 delimiter), in place:
+/// COBS, CRC, version 2, frame type 3, a Command this version knows (trailing bytes ignored,
+/// G1) — what the firmware's uplink needs of [`decode_frame`], without the readers of the
+/// other frame types and of version 1 (which would otherwise be linked into the board build).
+pub fn decode_command(buf: &mut [u8]) -> Result<(u32, Command), WireError> {
+    let body = framing::open(buf)?;
+    match body.first() {
+        Some(&VERSION) => {}
+        Some(&v) => return Err(WireError::Version(v)),
+        None => return Err(WireError::Short),
+    }
+    let ((_, seq, _, kind), rest): (Header, &[u8]) =
+        postcard::take_from_bytes(body).map_err(|_| WireError::Malformed)?;
+    if kind != 3 {
+        return Err(WireError::Malformed);
+    }
+    let (c, _): (Command, _) = postcard::take_from_bytes(rest).map_err(|_| WireError::Malformed)?;
+    Ok((seq, c))
+}
+
 /// The frame header: version, sequence number, time, frame type.
 type Header = (u8, u32, u64, u32);
 
@@ -801,6 +821,41 @@ mod tests {
         // another version: refused by name
         let mut f = frame_of(&[0x03, 0x05, 0xAC, 0x02, 0x02]);
         assert_eq!(decode_frame(&mut f), Err(WireError::Version(3)));
+    }
+
+    #[test]
+    fn the_uplink_reads_commands_only() {
+        for c in [
+            Command::Arm,
+            Command::Describe,
+            Command::Replay {
+                group: 1,
+                from: 7,
+                count: 9,
+                max_sets: 3,
+            },
+        ] {
+            let mut buf = [0u8; MAX_COMMAND_FRAME];
+            let n = encode_command(42, c, &mut buf).unwrap();
+            assert_eq!(decode_command(&mut buf[..n - 1]), Ok((42, c)));
+        }
+        // an event is not a command; an unknown command (code 30) is refused
+        let mut w = wire(&Frame {
+            version: VERSION,
+            seq: 1,
+            time_us: 2,
+            body: Body::Event(Event {
+                sample: 0,
+                replay: false,
+                kind: EventKind::Armed,
+            }),
+        });
+        let len = w.len() - 1;
+        assert_eq!(decode_command(&mut w[..len]), Err(WireError::Malformed));
+        let mut f = frame_of(&[0x02, 0x00, 0x00, 0x03, 0x1E]);
+        assert_eq!(decode_command(&mut f), Err(WireError::Malformed));
+        let mut f = frame_of(&[0x01, 0x00, 0x00, 0x03, 0x00]);
+        assert_eq!(decode_command(&mut f), Err(WireError::Version(1)));
     }
 
     #[test]
