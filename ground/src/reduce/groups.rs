@@ -46,18 +46,28 @@ pub struct GroupFile {
     pub columns: Vec<Vec<f64>>,
 }
 
-/// Read the columns of `wanted` that the group file at `path` has (with TIME and SAMPLE).
-pub fn read_group(path: &Path, wanted: &[&str]) -> Result<GroupFile, ReduceError> {
+/// Columns by name.
+pub(super) type Named = Vec<(String, Vec<f64>)>;
+
+/// Read from the CSV at `path` the columns `required` (each must be there: else `missing(name)`
+/// is the error, at line 1) and those of `wanted` it has, by name, every cell a finite number
+/// and the first column increasing (`hint` words the error).
+pub(super) fn read_named(
+    path: &Path,
+    required: &[&str],
+    missing: &dyn Fn(&str) -> String,
+    wanted: &[&str],
+    hint: &dyn Fn(f64, f64) -> String,
+) -> Result<(Vec<Vec<f64>>, Named), ReduceError> {
     let mut names = vec![];
-    let hint = |t: f64, prev: f64| format!("TIME {t} does not increase (after {prev})");
     let table = read_columns(
         path,
         |head| {
             let find = |n: &str| head.iter().position(|h| h == n);
-            let mut idx = vec![
-                find("TIME").ok_or("no column TIME")?,
-                find("SAMPLE").ok_or("no column SAMPLE")?,
-            ];
+            let mut idx = required
+                .iter()
+                .map(|r| find(r).ok_or_else(|| missing(r)))
+                .collect::<Result<Vec<usize>, String>>()?;
             for w in wanted {
                 if let Some(i) = find(w) {
                     idx.push(i);
@@ -66,17 +76,31 @@ pub fn read_group(path: &Path, wanted: &[&str]) -> Result<GroupFile, ReduceError
             }
             Ok(idx)
         },
-        Cells::Finite(Some(&hint)),
+        Cells::Finite(Some(hint)),
     )?;
-    let mut cols = table.cols.into_iter();
-    let time = cols.next().unwrap_or_default();
-    let sample = cols.next().unwrap_or_default();
+    let mut cols = table.cols;
+    let rest = cols.split_off(required.len().min(cols.len()));
+    Ok((cols, names.into_iter().zip(rest).collect()))
+}
+
+/// Read the columns of `wanted` that the group file at `path` has (with TIME and SAMPLE).
+pub fn read_group(path: &Path, wanted: &[&str]) -> Result<GroupFile, ReduceError> {
+    let hint = |t: f64, prev: f64| format!("TIME {t} does not increase (after {prev})");
+    let (required, named) = read_named(
+        path,
+        &["TIME", "SAMPLE"],
+        &|n| format!("no column {n}"),
+        wanted,
+        &hint,
+    )?;
+    let mut required = required.into_iter();
+    let (names, columns) = named.into_iter().unzip();
     Ok(GroupFile {
         path: path.to_path_buf(),
         names,
-        time,
-        sample,
-        columns: cols.collect(),
+        time: required.next().unwrap_or_default(),
+        sample: required.next().unwrap_or_default(),
+        columns,
     })
 }
 

@@ -5,7 +5,6 @@
 use super::gyro_free::GYRO_FREE_COLUMNS;
 use super::{MIN_SAMPLES, ReduceError, check_length, groups};
 use crate::case::Case;
-use crate::columns::{Cells, read_columns};
 use std::path::Path;
 
 /// An instrument record: telemetry as `freedrop decode` writes it (telemetry.csv), in
@@ -45,30 +44,19 @@ const COLUMNS: [&str; 9] = [
 /// ([`InstrumentRecord::unaligned`]).
 pub fn read_telemetry(path: &Path) -> Result<InstrumentRecord, ReduceError> {
     let wanted: Vec<&str> = COLUMNS.iter().chain(&GYRO_FREE_COLUMNS).copied().collect();
-    let mut names: Vec<String> = vec![];
     let hint = |t: f64, prev: f64| {
         format!(
             "TIME {t} does not increase (after {prev}; a gap or a second segment? reduce one segment at a time)"
         )
     };
-    let table = read_columns(
+    let (required, mut by_name) = groups::read_named(
         path,
-        |head| {
-            let find = |n: &str| head.iter().position(|h| h == n);
-            let mut idx = vec![find("TIME").ok_or(format!("no column TIME {NEEDS}"))?];
-            for w in &wanted {
-                if let Some(i) = find(w) {
-                    idx.push(i);
-                    names.push(w.to_string());
-                }
-            }
-            Ok(idx)
-        },
-        Cells::Finite(Some(&hint)),
+        &["TIME"],
+        &|n| format!("no column {n} {NEEDS}"),
+        &wanted,
+        &hint,
     )?;
-    let mut cols = table.cols.into_iter();
-    let time = cols.next().unwrap_or_default();
-    let mut by_name: Vec<(String, Vec<f64>)> = names.into_iter().zip(cols).collect();
+    let time = required.into_iter().next().unwrap_or_default();
     // the slower groups' channels the base file lacks
     let mut slower = vec![];
     for file in groups::group_files(path) {
