@@ -84,16 +84,25 @@ fn channel_truth(x: &crate::sim::Sample, name: &str) -> f64 {
     }
 }
 
-/// Sample a case's drop at `rate_hz` through the sensor models of `layout` (seeded). The
-/// trajectory is integrated at a step that divides the sample interval and is no coarser than
-/// the case's own, so every sample instant is an integration instant: the truth is exact to
-/// the integrator's accuracy, never interpolated.
-pub fn sample_drop(
-    case: &Case,
-    layout: &Layout,
-    rate_hz: f64,
-    seed: u64,
-) -> Result<Sampled, SimError> {
+/// A drop's trajectory at the sample instants of a rate: the simulator's samples and truth rows,
+/// what every trial of a sizing study at that rate shares (its trials differ only in the
+/// sensors' noise and grades).
+pub struct Trajectory {
+    /// Sample sets per second.
+    pub rate_hz: f64,
+    /// Truth columns (name, scaling property), as `freedrop-hil sim` writes them.
+    pub columns: Vec<(String, freedrop_shared::scaling::Property)>,
+    /// Truth rows, one per sample set.
+    pub rows: Vec<Vec<f64>>,
+    /// The simulator's sample at each sample instant.
+    pub samples: Vec<crate::sim::Sample>,
+}
+
+/// Integrate a case's drop and take it at `rate_hz` sample instants. The trajectory is
+/// integrated at a step that divides the sample interval and is no coarser than the case's
+/// own, so every sample instant is an integration instant: the truth is exact to the
+/// integrator's accuracy, never interpolated.
+pub fn trajectory(case: &Case, rate_hz: f64) -> Result<Trajectory, SimError> {
     let mut sim = Simulation::new(case)?;
     let interval = 1.0 / rate_hz;
     let k = (interval / case.simulation.dt).ceil().max(1.0);
@@ -103,6 +112,46 @@ pub fn sample_drop(
     // each set: a truth row, nine true values and nine counts
     check_values("the sample sets", sets, sim.columns().len() + 18).map_err(SimError::TooLarge)?;
     let n = sets as u64;
+    let mut t = Trajectory {
+        rate_hz,
+        columns: sim.columns(),
+        rows: vec![],
+        samples: vec![],
+    };
+    for i in 0..n {
+        if i > 0 {
+            for _ in 0..steps_per_sample {
+                sim.advance()?;
+            }
+        }
+        let x = sim.sample();
+        t.rows.push(sim.values(&x));
+        t.samples.push(x);
+    }
+    Ok(t)
+}
+
+/// Sample a case's drop at `rate_hz` through the sensor models of `layout` (seeded):
+/// [`trajectory`], then [`read_sensors`].
+pub fn sample_drop(
+    case: &Case,
+    layout: &Layout,
+    rate_hz: f64,
+    seed: u64,
+) -> Result<Sampled, SimError> {
+    Ok(read_sensors(
+        &trajectory(case, rate_hz)?,
+        case,
+        layout,
+        seed,
+    ))
+}
+
+/// A trajectory read through the sensor models of `layout` (the case's error models, noise
+/// seeded by `seed`).
+pub fn read_sensors(traj: &Trajectory, case: &Case, layout: &Layout, seed: u64) -> Sampled {
+    let rate_hz = traj.rate_hz;
+    let interval = 1.0 / rate_hz;
     let mut models: Vec<ChannelModel> = layout
         .iter()
         .map(|c| {
@@ -126,22 +175,16 @@ pub fn sample_drop(
     };
     let mut r = rng(seed);
     let mut out = Sampled {
-        columns: sim.columns(),
-        rows: vec![],
-        truth: vec![],
-        counts: vec![],
+        columns: traj.columns.clone(),
+        rows: traj.rows.clone(),
+        truth: Vec::with_capacity(traj.samples.len()),
+        counts: Vec::with_capacity(traj.samples.len()),
     };
     let mut prev = [0.0f64; 9];
-    for i in 0..n {
-        if i > 0 {
-            for _ in 0..steps_per_sample {
-                sim.advance()?;
-            }
-        }
-        let x = sim.sample();
+    for (i, x) in traj.samples.iter().enumerate() {
         let mut truth = [0.0; 9];
         for (tv, ch) in truth.iter_mut().zip(layout.iter()) {
-            *tv = channel_truth(&x, ch.name);
+            *tv = channel_truth(x, ch.name);
         }
         let mut set = [0i16; 9];
         let channels = set.iter_mut().zip(models.iter_mut());
@@ -167,11 +210,10 @@ pub fn sample_drop(
             );
         }
         prev = truth;
-        out.rows.push(sim.values(&x));
         out.truth.push(truth);
         out.counts.push(set);
     }
-    Ok(out)
+    out
 }
 
 /// Truth at `rate_hz` sample instants read through the sensor models: one `[i16; 9]` per set.

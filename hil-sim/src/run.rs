@@ -122,10 +122,23 @@ pub struct RunOutput {
 pub fn run_inproc(
     case: &Case,
     cfg: &RunConfig,
-    mut progress: impl FnMut(u64, u64),
+    progress: impl FnMut(u64, u64),
 ) -> Result<RunOutput, SimError> {
     let layout = layout_for(case);
     let sampled = sample_drop(case, &layout, cfg.rate_hz, cfg.seed)?;
+    Ok(run_inproc_sampled(case, cfg, sampled, progress))
+}
+
+/// [`run_inproc`] on a drop already sampled through the sensor models (the sizing study
+/// integrates the trajectory once per rate and reads it through every trial's sensors,
+/// `budget::read_sensors`).
+pub fn run_inproc_sampled(
+    case: &Case,
+    cfg: &RunConfig,
+    sampled: Sampled,
+    mut progress: impl FnMut(u64, u64),
+) -> RunOutput {
+    let layout = layout_for(case);
     let n = sampled.counts.len() as u64;
     let mut record: Box<Record<9, 5120>> = Box::default();
     let fw = Config {
@@ -208,7 +221,7 @@ pub fn run_inproc(
     let counters = t.counters();
     drop(t);
     let (deframer, assembly) = decode_bytes(&channel.received);
-    Ok(RunOutput {
+    RunOutput {
         target: "inproc".into(),
         target_report: None,
         sampled,
@@ -226,7 +239,7 @@ pub fn run_inproc(
         counters,
         replay_rounds: rounds,
         model_time_s: now as f64 * 1e-6,
-    })
+    }
 }
 
 /// Run a case through the chain with the firmware on `target`: in-process ([`run_inproc`]),

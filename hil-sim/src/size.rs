@@ -4,7 +4,7 @@
 //! sample rate and sensor grade, by Monte Carlo over the sensor errors — each trial the whole
 //! chain (sensor models, firmware core, link, decode) and the instrument-path reduction,
 //! against the simulator's truth.
-use crate::run::{RunConfig, RunOutput, run_inproc};
+use crate::run::{RunConfig, RunOutput, run_inproc_sampled};
 use crate::sim::{self, SimError};
 use crate::summary::{Ranges, ranges};
 use freedrop_ground::case::ranges as case_ranges;
@@ -228,11 +228,23 @@ pub fn rms_share(out: &RunOutput, red: &Reduced, name: &str) -> f64 {
 /// One trial: the chain at `rate` with `grade`'s sensors and noise seed `seed`, reduced.
 /// Returns the RMS shares (CN, CLM, CA).
 pub fn trial(case: &Case, grade: &Grade, rate: f64, seed: u64) -> Result<[f64; 3], SimError> {
+    trial_on(case, &crate::budget::trajectory(case, rate)?, grade, seed)
+}
+
+/// [`trial`] on the case's trajectory at the trial's rate, integrated once and shared by every
+/// trial at that rate (the trials differ only in their sensors and noise).
+pub fn trial_on(
+    case: &Case,
+    traj: &crate::budget::Trajectory,
+    grade: &Grade,
+    seed: u64,
+) -> Result<[f64; 3], SimError> {
     let mut c = case.clone();
     for m in &grade.models {
         c.sensors.model.retain(|x| x.part != m.part);
         c.sensors.model.push(m.clone());
     }
+    let rate = traj.rate_hz;
     let cfg = RunConfig {
         rate_hz: rate,
         encoding: freedrop_shared::wire::Encoding::Rice,
@@ -241,7 +253,9 @@ pub fn trial(case: &Case, grade: &Grade, rate: f64, seed: u64) -> Result<[f64; 3
         replay: false,
         seed,
     };
-    let out = run_inproc(&c, &cfg, |_, _| {})?;
+    let layout = crate::budget::layout_for(&c);
+    let sampled = crate::budget::read_sensors(traj, &c, &layout, seed);
+    let out = run_inproc_sampled(&c, &cfg, sampled, |_, _| {});
     let red = reduce_telemetry(&c, &telemetry_of(&out, rate), &InstrumentOptions::default())
         .map_err(|e| SimError::Incomplete {
             run: c.run.clone(),
@@ -283,10 +297,19 @@ pub fn size(case: &Case, cfg: &SizeConfig, tick: &(dyn Fn() + Sync)) -> Result<S
             .collect();
     // (rate, grade) → the shares of one trial
     type Outcome<'a> = Result<((usize, usize), (f64, &'a Grade), [f64; 3]), SimError>;
+    // the trajectory at each rate, integrated once for all its trials
+    let trajectories: Vec<crate::budget::Trajectory> = cfg
+        .rates
+        .par_iter()
+        .map(|&rate| crate::budget::trajectory(case, rate))
+        .collect::<Result<_, _>>()?;
     let results: Vec<Outcome> = jobs
         .par_iter()
         .map(|&(key, rate, grade, k)| {
-            let x = trial(case, grade, rate, cfg.seed + u64::from(k));
+            let x = match trajectories.get(key.0) {
+                Some(t) => trial_on(case, t, grade, cfg.seed + u64::from(k)),
+                None => trial(case, grade, rate, cfg.seed + u64::from(k)),
+            };
             tick();
             x.map(|v| (key, (rate, grade), v))
         })
@@ -482,6 +505,27 @@ impl Sizing {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_trial_on_the_shared_trajectory_is_the_trial_itself() {
+        // one trajectory per rate for all its trials: the same figures as integrating in each
+        let case = freedrop_ground::case::builtin("204").unwrap();
+        let grade = Grade {
+            name: "low-noise".into(),
+            models: vec![SensorModel {
+                part: "ADXRS649".into(),
+                noise_density: Some(0.1),
+                ..Default::default()
+            }],
+        };
+        let traj = crate::budget::trajectory(&case, 5000.0).unwrap();
+        for seed in [3, 4] {
+            assert_eq!(
+                trial(&case, &grade, 5000.0, seed).unwrap(),
+                trial_on(&case, &traj, &grade, seed).unwrap()
+            );
+        }
+    }
 
     #[test]
     fn a_grade_file_of_models() {
