@@ -4,14 +4,26 @@
 //! only its neighbourhood. The report's film reduction differentiates positions and Euler
 //! parameters with it (Section 2.3).
 //!
-//! Conventions, as SciPy's `Akima1DInterpolator` (the committed test fixture was made with it,
-//! `scripts/akima-fixture.py`): the chord slopes are extended by two on each side with
-//! m₋₁ = 2m₀ − m₁ and m₋₂ = 2m₋₁ − m₀ (Akima 1970, his equation 8, which is his parabola through the end
-//! points); where both weights vanish (a locally straight or flat stretch, below 1e-9 of the
-//! largest weight) the slope is the mean of the two central chords; the cubic on each interval
-//! is the Hermite cubic of the end values and slopes; outside the points it extrapolates the
-//! end cubics.
+//! Conventions, and arithmetic, as SciPy's `Akima1DInterpolator` (the committed test fixture
+//! was made with it, `scripts/akima-fixture.py`): the chord slopes are extended by two on each
+//! side with m₋₁ = 2m₀ − m₁ and m₋₂ = 2m₋₁ − m₀ (Akima 1970, his equation 8, which is his
+//! parabola through the end points); point i, between its chords mᵢ₋₂, mᵢ₋₁ and mᵢ, mᵢ₊₁ with
+//! weights f₁ = |mᵢ₊₁ − mᵢ| and f₂ = |mᵢ₋₁ − mᵢ₋₂|, has the slope tᵢ = mᵢ₋₁ + f₂/(f₁ + f₂)·(mᵢ − mᵢ₋₁)
+//! — his equation 1's weighted mean (f₁mᵢ₋₁ + f₂mᵢ)/(f₁ + f₂), rounded as SciPy rounds it: at 10⁶
+//! points the second derivative, (mᵢ − tᵢ)/hᵢ and the like over tiny hᵢ, shows the difference;
+//! where both weights vanish (f₁ + f₂ at most 1e-9 of its largest value: a locally straight or
+//! flat stretch, his 0/0) tᵢ is SciPy's fill value, the mean of the outer chords mᵢ₋₂ and mᵢ₊₁
+//! (the central mean too when both weights are exactly
+//! zero); the cubic on each interval is the Hermite cubic of the end values and slopes, with
+//! SciPy's `CubicHermiteSpline`'s coefficients; outside the points it extrapolates the end
+//! cubics (SciPy's default gives NaN there).
+//!
+//! Evaluation: [`Akima::value`] and its derivatives find the interval by binary search, for
+//! random access; [`sweep`] evaluates at every knot ([`Akima::at_knots`]) or along sorted
+//! abscissae with a moving cursor ([`Akima::at_sorted`]), without a search per point.
 use thiserror::Error;
+
+pub mod sweep;
 
 /// Consecutive pairs `(s[i], s[i + 1])`.
 fn pairs(s: &[f64]) -> impl Iterator<Item = (f64, f64)> + '_ {
@@ -70,59 +82,71 @@ impl Akima {
                 return Err(AkimaError::NotIncreasing(i + 1, b, a));
             }
         }
-        let dx: Vec<f64> = pairs(x).map(|(a, b)| b - a).collect();
-        let m: Vec<f64> = pairs(y).zip(&dx).map(|((a, b), h)| (b - a) / h).collect();
-        // chord slopes extended by two at each end (Akima 1970, his equation 8); with a single interval the
-        // extension repeats its slope
-        let ((&m0, after), (&ml, before)) = m
-            .split_first()
-            .zip(m.split_last())
-            .ok_or(AkimaError::TooFew(n))?;
-        let m1 = after.first().copied().unwrap_or(m0);
-        let ml1 = before.last().copied().unwrap_or(ml);
+        // chord slopes, extended by two at each end (Akima 1970, his equation 8); with a single
+        // interval the extension repeats its slope (2m − m is m exactly)
+        let mut ext = Vec::with_capacity(n + 3);
+        ext.extend([0.0, 0.0]);
+        ext.extend(
+            pairs(x)
+                .zip(pairs(y))
+                .map(|((xa, xb), (ya, yb))| (yb - ya) / (xb - xa)),
+        );
+        let (m0, m1, ml, ml1) = match ext.get(2..) {
+            Some([m0, rest @ ..]) => {
+                let ml = rest.last().copied().unwrap_or(*m0);
+                let ml1 = rest.iter().rev().nth(1).copied().unwrap_or(*m0);
+                (*m0, rest.first().copied().unwrap_or(*m0), ml, ml1)
+            }
+            _ => return Err(AkimaError::TooFew(n)),
+        };
         let mm = 2.0 * m0 - m1;
         let mmm = 2.0 * mm - m0;
         let mp = 2.0 * ml - ml1;
         let mpp = 2.0 * mp - ml;
-        let mut ext = Vec::with_capacity(n + 3);
-        ext.push(mmm);
-        ext.push(mm);
-        ext.extend_from_slice(&m);
-        ext.push(mp);
-        ext.push(mpp);
-        // the weights |m(i+1) − m(i)| and |m(i−1) − m(i−2)| (Akima 1970, his equation 1); point i
-        // has f1 = dm[i + 2], f2 = dm[i] and the central chords ext[i + 1], ext[i + 2]
-        let dm: Vec<f64> = pairs(&ext).map(|(a, b)| (b - a).abs()).collect();
-        let f12: Vec<f64> = dm
-            .iter()
-            .zip(dm.iter().skip(2))
-            .map(|(f2, f1)| f1 + f2)
-            .collect();
-        let big = f12.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        let t: Vec<f64> = dm
-            .iter()
-            .zip(dm.iter().skip(2))
-            .zip(pairs(&ext).skip(1))
-            .zip(&f12)
-            .map(|(((&f2, &f1), (e1, e2)), &f12)| {
+        if let Some(head) = ext.get_mut(..2) {
+            head.copy_from_slice(&[mmm, mm]);
+        }
+        ext.extend([mp, mpp]);
+        // the weights (Akima 1970, his equation 1): point i, whose four chords are
+        // ext[i..i + 4], has f1 = |ext[i+3] − ext[i+2]| and f2 = |ext[i+1] − ext[i]|
+        let weights = |w: &[f64]| match *w {
+            [a, b, c, d] => ((d - c).abs(), (b - a).abs()),
+            _ => (0.0, 0.0),
+        };
+        let big = ext
+            .windows(4)
+            .map(|w| {
+                let (f1, f2) = weights(w);
+                f1 + f2
+            })
+            .fold(f64::NEG_INFINITY, f64::max);
+        // the slope at point i, in SciPy's arithmetic: m₁ + f2/(f1 + f2)·(m₂ − m₁), or where the
+        // weights vanish the mean of the two outer chords
+        let slope = |w: &[f64]| match *w {
+            [a, b, c, d] => {
+                let (f1, f2) = weights(w);
+                let f12 = f1 + f2;
                 if f12 > 1e-9 * big {
-                    (f1 * e1 + f2 * e2) / f12
+                    b + (f2 / f12) * (c - b)
                 } else {
-                    0.5 * (e1 + e2)
+                    0.5 * (d + a)
                 }
-            })
-            .collect();
-        // Hermite cubic per interval (Akima 1970, his equations 2–4)
-        let c = dx
-            .iter()
-            .zip(&m)
-            .zip(pairs(&t))
-            .zip(y)
-            .map(|(((&h, &mi), (ti, ti1)), &yi)| {
-                let q = (ti + ti1 - 2.0 * mi) / h;
-                [q / h, (mi - ti) / h - q, ti, yi]
-            })
-            .collect();
+            }
+            _ => f64::NAN,
+        };
+        // Hermite cubic per interval (Akima 1970, his equations 2–4), as SciPy's
+        // `CubicHermiteSpline` forms it
+        let mut slopes = ext.windows(4).map(slope);
+        let mut ti = slopes.next().unwrap_or(f64::NAN);
+        let mut c = Vec::with_capacity(n - 1);
+        for ((((xa, xb), &yi), &mi), ti1) in
+            pairs(x).zip(y).zip(ext.get(2..).unwrap_or(&[])).zip(slopes)
+        {
+            let h = xb - xa;
+            let q = (ti + ti1 - 2.0 * mi) / h;
+            c.push([q / h, (mi - ti) / h - q, ti, yi]);
+            ti = ti1;
+        }
         Ok(Akima { x: x.to_vec(), c })
     }
 
