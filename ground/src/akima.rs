@@ -119,7 +119,7 @@ impl Akima {
                 let (f1, f2) = weights(w);
                 f1 + f2
             })
-            .fold(f64::NEG_INFINITY, f64::max);
+            .fold(f64::NEG_INFINITY, |a, b| if b > a { b } else { a });
         // the slope at point i, in SciPy's arithmetic: m₁ + f2/(f1 + f2)·(m₂ − m₁), or where the
         // weights vanish the mean of the two outer chords
         let slope = |w: &[f64]| match *w {

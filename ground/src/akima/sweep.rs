@@ -50,22 +50,31 @@ impl Akima {
     /// search. At knot i < n − 1 they are the coefficients y, t and 2c₂ exactly; at the last
     /// the last cubic is summed in powers of its offset, as SciPy's `PPoly` sums it.
     pub fn at_knots(&self) -> Samples {
-        let mut out = Samples::with_capacity(self.x.len());
-        for &[_, b, c, d] in &self.c {
-            out.push((d, c, 2.0 * b));
+        let n = self.x.len();
+        let mut out = Samples {
+            value: vec![0.0; n],
+            d1: vec![0.0; n],
+            d2: vec![0.0; n],
+        };
+        let slots = out.value.iter_mut().zip(&mut out.d1).zip(&mut out.d2);
+        for (((v, d1), d2), &[_, b, c, d]) in slots.zip(&self.c) {
+            (*v, *d1, *d2) = (d, c, 2.0 * b);
         }
         let last = self
             .c
             .last()
             .zip(self.x.iter().rev().nth(1).zip(self.x.last()));
-        if let Some((&[a, b, c, d], (&xa, &xb))) = last {
+        let slots = out
+            .value
+            .last_mut()
+            .zip(out.d1.last_mut())
+            .zip(out.d2.last_mut());
+        if let (Some((&[a, b, c, d], (&xa, &xb))), Some(((v, d1), d2))) = (last, slots) {
             let s = xb - xa;
             let (s2, s3) = (s * s, s * s * s);
-            out.push((
-                d + c * s + b * s2 + a * s3,
-                c + b * s * 2.0 + a * s2 * 3.0,
-                b * 2.0 + a * s * 6.0,
-            ));
+            *v = d + c * s + b * s2 + a * s3;
+            *d1 = c + b * s * 2.0 + a * s2 * 3.0;
+            *d2 = b * 2.0 + a * s * 6.0;
         }
         out
     }
