@@ -1,7 +1,7 @@
 //! The Akima spline (issue #8) beside its peer, SciPy's `Akima1DInterpolator`
 //! (`scripts/akima-bench.py` times the same work there): a 0.4 s film record at 400 frames/s
 //! (160 points), the spline built and its value, first and second derivative taken at every
-//! frame.
+//! frame, by point evaluation (a binary search each) and by `Akima::at_knots`.
 //!
 //!     cargo bench -p freedrop-tests --bench akima
 use criterion::{Criterion, criterion_group, criterion_main};
@@ -25,6 +25,15 @@ fn bench(c: &mut Criterion) {
             acc
         })
     });
+    c.bench_function(
+        "akima: build + at_knots (value, d1, d2) at 160 frames",
+        |b| {
+            b.iter(|| {
+                let s = Akima::new(black_box(&x), black_box(&y)).unwrap();
+                s.at_knots()
+            })
+        },
+    );
 }
 
 criterion_group!(benches, bench);
