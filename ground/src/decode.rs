@@ -12,7 +12,6 @@ use crate::assemble::{Assembly, Dropped, GroupData, Loss, SampleGap, Segment};
 use crate::deframe::{
     BAD_DESCRIPTION, ChannelInfo, Content, Deframer, DescriptionInfo, Item, UnknownCounts,
 };
-use crate::format::sig;
 use freedrop_shared::wire::EventKind;
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -376,20 +375,63 @@ fn time_v1(a: &Assembly, i: usize, idx: u64) -> Option<f64> {
 
 /// TIME of sample `k` of group `g` of segment `i`, s (S11; version 1: its own rule).
 pub fn time_of(a: &Assembly, i: usize, g: u8, k: u64) -> Option<f64> {
-    let seg = a.segments.get(i)?;
-    if seg.description.version == 1 {
-        return time_v1(a, i, k);
+    TimeRule::of(a, i, g).at(a, k)
+}
+
+/// How TIME follows from the sample index in one group of one segment ([`time_of`]), looked
+/// up once for a whole telemetry file rather than per row.
+#[derive(Clone, Copy)]
+enum TimeRule {
+    /// No TIME (no such segment or group, or no rate).
+    Unknown,
+    /// Version 1: [`time_v1`] of the segment.
+    V1(usize),
+    /// No Release: k/rg.
+    FromArming { rg: f64 },
+    /// Group 0 after a Release at base index r: (k − r)/r0.
+    Base { r: u64, r0: f64 },
+    /// Group g ≥ 1 after a Release: k/rg − r/r0 (`shift` = r/r0).
+    Group { rg: f64, shift: f64 },
+}
+
+impl TimeRule {
+    fn of(a: &Assembly, i: usize, g: u8) -> TimeRule {
+        let Some(seg) = a.segments.get(i) else {
+            return TimeRule::Unknown;
+        };
+        if seg.description.version == 1 {
+            return TimeRule::V1(i);
+        }
+        let r0 = f64::from(seg.description.sample_rate_hz);
+        let Some(rg) = seg.description.group_rate(g).map(f64::from) else {
+            return TimeRule::Unknown;
+        };
+        if r0 <= 0.0 || rg <= 0.0 {
+            return TimeRule::Unknown;
+        }
+        match a.release_sample(seg.epoch) {
+            None => TimeRule::FromArming { rg },
+            Some(r) if g == 0 => TimeRule::Base { r, r0 },
+            Some(r) => TimeRule::Group {
+                rg,
+                shift: r as f64 / r0,
+            },
+        }
     }
-    let r0 = f64::from(seg.description.sample_rate_hz);
-    let rg = f64::from(seg.description.group_rate(g)?);
-    if r0 <= 0.0 || rg <= 0.0 {
-        return None;
+
+    fn at(self, a: &Assembly, k: u64) -> Option<f64> {
+        match self {
+            TimeRule::Unknown => None,
+            TimeRule::V1(i) => time_v1(a, i, k),
+            TimeRule::FromArming { rg } => Some(k as f64 / rg),
+            TimeRule::Base { r, r0 } => Some(match (i64::try_from(k), i64::try_from(r)) {
+                // the same value as through i128, without its slow conversion
+                (Ok(k), Ok(r)) => (k - r) as f64 / r0,
+                _ => (i128::from(k) - i128::from(r)) as f64 / r0,
+            }),
+            TimeRule::Group { rg, shift } => Some(k as f64 / rg - shift),
+        }
     }
-    Some(match a.release_sample(seg.epoch) {
-        None => k as f64 / rg,
-        Some(r) if g == 0 => (i128::from(k) - i128::from(r)) as f64 / r0,
-        Some(r) => k as f64 / rg - r as f64 / r0,
-    })
 }
 
 /// The segment an event belongs to (S14a): a version-2 event's is its epoch's first segment;
@@ -435,10 +477,88 @@ fn is_telemetry_file(name: &str) -> bool {
 }
 
 fn format_time(t: Option<f64>) -> String {
-    t.map_or(String::new(), |t| format!("{t:.7}"))
+    let mut out = vec![];
+    if let Some(t) = t {
+        crate::format::write_fixed(&mut out, t, 7);
+    }
+    String::from_utf8(out).unwrap_or_default()
 }
 
-/// Write one group's telemetry file.
+/// Bytes of telemetry rows gathered before they are written to the file.
+const ROWS_CHUNK: usize = 1 << 20;
+
+/// One channel's cells as the telemetry files write them (`,` then `sig(to_units(n), 8)`),
+/// formatted once per distinct count: a cell is a pure function of its 16-bit count, so a
+/// file of a million rows formats each channel's few thousand distinct counts once and
+/// copies a fixed 32 bytes for the rest.
+struct ChannelCells<'c> {
+    channel: &'c ChannelInfo,
+    /// Per count (as u16): its cell's length; 0 not yet formatted, [`LONG`] too long to keep.
+    lens: Vec<u8>,
+    /// Per count: its cell, padded.
+    cells: Vec<[u8; CELL]>,
+}
+
+/// Bytes kept of a cell.
+const CELL: usize = 32;
+/// A cell longer than [`CELL`] (a huge calibration), formatted every time.
+const LONG: u8 = u8::MAX;
+
+impl<'c> ChannelCells<'c> {
+    fn new(channel: &'c ChannelInfo) -> Self {
+        ChannelCells {
+            channel,
+            lens: vec![0; 1 << 16],
+            cells: vec![[0; CELL]; 1 << 16],
+        }
+    }
+
+    /// Write count `n`'s cell into `row` at `at` and return its length. `row` has `CELL` + 64
+    /// bytes to spare there: a kept cell is copied as a whole `CELL`, padding included (the
+    /// next cell overwrites it); one too long to keep (at most ~46 bytes: f32 calibrations) is
+    /// formatted again.
+    fn put(&mut self, row: &mut [u8], at: usize, n: i16, scratch: &mut Vec<u8>) -> usize {
+        let k = usize::from(n.cast_unsigned());
+        let (Some(len), Some(cell)) = (self.lens.get_mut(k), self.cells.get_mut(k)) else {
+            return 0;
+        };
+        if *len == 0 {
+            scratch.clear();
+            scratch.push(b',');
+            sig_into(scratch, self.channel.to_units(n));
+            if scratch.len() <= CELL {
+                if let Some(head) = cell.get_mut(..scratch.len()) {
+                    head.copy_from_slice(scratch);
+                }
+                *len = scratch.len() as u8;
+            } else {
+                *len = LONG;
+            }
+        }
+        if *len == LONG {
+            scratch.clear();
+            scratch.push(b',');
+            sig_into(scratch, self.channel.to_units(n));
+            if let Some(dst) = row.get_mut(at..at + scratch.len()) {
+                dst.copy_from_slice(scratch);
+            }
+            return scratch.len();
+        }
+        if let Some(dst) = row.get_mut(at..at + CELL) {
+            dst.copy_from_slice(cell);
+        }
+        usize::from(*len)
+    }
+}
+
+/// A telemetry value as written: `format::sig(v, 8)`.
+fn sig_into(out: &mut Vec<u8>, v: f64) {
+    crate::format::write_sig(out, v, 8);
+}
+
+/// Write one group's telemetry file: the header through the CSV writer (channel names are
+/// quoted as CSV needs), the rows — numbers only, never quoted — formatted straight into one
+/// reused buffer written to the file a megabyte at a time.
 fn write_group(
     dir: &Path,
     name: &str,
@@ -453,11 +573,10 @@ fn write_group(
         path: path.clone(),
         error,
     };
-    let file = std::fs::File::create(&tmp).map_err(|error| DecodeError::Write {
+    let mut file = std::fs::File::create(&tmp).map_err(|error| DecodeError::Write {
         path: tmp.clone(),
         error,
     })?;
-    let mut w = csv::Writer::from_writer(std::io::BufWriter::new(file));
     let chans: Vec<&ChannelInfo> = g
         .channel_indices
         .iter()
@@ -466,23 +585,72 @@ fn write_group(
     let mut head = vec!["TIME".to_string(), "SAMPLE".to_string()];
     head.extend(chans.iter().map(|c| c.name.clone()));
     head.extend(chans.iter().map(|c| format!("{}_SAT", c.name)));
+    let mut w = csv::Writer::from_writer(Vec::with_capacity(ROWS_CHUNK + 4096));
     w.write_record(&head).map_err(|e| werr(e.into()))?;
-    let mut rec: Vec<String> = Vec::with_capacity(head.len());
-    for (idx, counts) in g.iter() {
-        rec.clear();
-        rec.push(format_time(time_of(a, i, g.group, idx)));
-        rec.push(idx.to_string());
-        for (c, &n) in chans.iter().zip(counts) {
-            rec.push(sig(c.to_units(n), 8));
+    let mut out = w.into_inner().map_err(|e| werr(e.into_error()))?;
+    let mut cells: Vec<ChannelCells> = chans.iter().map(|c| ChannelCells::new(c)).collect();
+    let rule = TimeRule::of(a, i, g.group);
+    // One row's cells, built with fixed-size copies: room for each channel's longest cell
+    // and its flag, and the line end.
+    let longest = cells
+        .len()
+        .max(1)
+        .saturating_mul(CELL + 2 + 64)
+        .saturating_add(CELL);
+    let mut row = vec![0u8; longest];
+    let mut scratch = Vec::with_capacity(64);
+    // The rows are formatted here and written by a second thread, so that formatting the
+    // next megabyte overlaps the system's writing of the last; buffers go back and forth.
+    let (full_tx, full_rx) = std::sync::mpsc::sync_channel::<Vec<u8>>(2);
+    let (empty_tx, empty_rx) = std::sync::mpsc::channel::<Vec<u8>>();
+    let written = std::thread::scope(|s| {
+        let writer = s.spawn(move || -> std::io::Result<()> {
+            for buf in full_rx {
+                file.write_all(&buf)?;
+                // the formatter may have finished: then the buffer is simply dropped
+                let _ = empty_tx.send(buf);
+            }
+            file.flush()
+        });
+        for (idx, counts) in g.iter() {
+            let mut at = 0;
+            if let Some(t) = rule.at(a, idx) {
+                crate::format::write_fixed(&mut out, t, 7);
+            }
+            out.push(b',');
+            crate::format::push_u64(&mut out, idx);
+            for (c, &n) in cells.iter_mut().zip(counts) {
+                at += c.put(&mut row, at, n, &mut scratch);
+            }
+            for (c, &n) in chans.iter().zip(counts) {
+                if let Some(dst) = row.get_mut(at..at + 2) {
+                    dst.copy_from_slice(if c.saturated(n) { b",1" } else { b",0" });
+                }
+                at += 2;
+            }
+            if let Some(dst) = row.get_mut(at) {
+                *dst = b'\n';
+            }
+            out.extend_from_slice(row.get(..at + 1).unwrap_or_default());
+            if out.len() >= ROWS_CHUNK {
+                let mut next = empty_rx
+                    .try_recv()
+                    .unwrap_or_else(|_| Vec::with_capacity(ROWS_CHUNK + 4096));
+                next.clear();
+                if full_tx.send(std::mem::replace(&mut out, next)).is_err() {
+                    // the writer failed: its error is reported below
+                    break;
+                }
+            }
         }
-        for (c, &n) in chans.iter().zip(counts) {
-            rec.push(if c.saturated(n) { "1" } else { "0" }.into());
-        }
-        w.write_record(&rec).map_err(|e| werr(e.into()))?;
-    }
-    let mut inner = w.into_inner().map_err(|e| werr(e.into_error()))?;
-    inner.flush().map_err(werr)?;
-    drop(inner);
+        // an error here means the writer failed, which it reports
+        let _ = full_tx.send(out);
+        drop(full_tx);
+        writer
+            .join()
+            .unwrap_or_else(|_| Err(std::io::Error::other("the writing thread panicked")))
+    });
+    written.map_err(werr)?;
     std::fs::rename(&tmp, &path).map_err(werr)
 }
 
@@ -529,6 +697,48 @@ fn write_file(dir: &Path, name: &str, text: &[u8]) -> Result<(), DecodeError> {
     std::fs::rename(&tmp, &path).map_err(|error| DecodeError::Write { path, error })
 }
 
+/// Write every group's telemetry file, as many at a time as there are cores (each file is
+/// formatted by one thread and written by another).
+fn write_groups(dir: &Path, a: &Assembly) -> Result<(), DecodeError> {
+    let jobs: Vec<(usize, &Segment, &GroupData)> = a
+        .segments
+        .iter()
+        .enumerate()
+        .flat_map(|(i, seg)| seg.groups.iter().map(move |g| (i, seg, g)))
+        .collect();
+    let workers = std::thread::available_parallelism()
+        .map_or(1, std::num::NonZeroUsize::get)
+        .min(jobs.len());
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let work = || -> Result<(), DecodeError> {
+        while let Some(&(i, seg, g)) =
+            jobs.get(next.fetch_add(1, std::sync::atomic::Ordering::Relaxed))
+        {
+            write_group(dir, &file_name_group(i, g.group), a, i, seg, g)?;
+        }
+        Ok(())
+    };
+    if workers <= 1 {
+        return work();
+    }
+    std::thread::scope(|s| {
+        let handles: Vec<_> = (0..workers).map(|_| s.spawn(work)).collect();
+        let mut first = Ok(());
+        for h in handles {
+            let r = h.join().unwrap_or_else(|_| {
+                Err(DecodeError::Write {
+                    path: dir.into(),
+                    error: std::io::Error::other("a writing thread panicked"),
+                })
+            });
+            if first.is_ok() {
+                first = r;
+            }
+        }
+        first
+    })
+}
+
 /// Write every output into `dir` (created). Files are written under temporary names and
 /// renamed when complete.
 pub fn write_outputs(
@@ -541,13 +751,13 @@ pub fn write_outputs(
         path: dir.into(),
         error,
     })?;
+    write_groups(dir, a)?;
     let mut written = vec![];
     let mut seg_summaries = vec![];
     for (i, seg) in a.segments.iter().enumerate() {
         let mut groups = vec![];
         for g in &seg.groups {
             let name = file_name_group(i, g.group);
-            write_group(dir, &name, a, i, seg, g)?;
             groups.push(GroupSummary {
                 group: g.group,
                 rate_hz: g.rate_hz,
