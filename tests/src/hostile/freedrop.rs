@@ -153,6 +153,21 @@ pub const FREEDROP: &[Row] = &[
         "cannot read tcp://nonsense: invalid socket address",
     ),
     (
+        "decode docs/wire-vectors/clean-rice/capture.bin --descriptions {dir}/missing.bin --out OUT",
+        2,
+        "cannot read {dir}/missing.bin: No such file or directory",
+    ),
+    (
+        "decode docs/wire-vectors/clean-rice/capture.bin --descriptions {dir}/text.bin --out OUT",
+        2,
+        "{dir}/text.bin: no usable version-2 self-description in it (--descriptions)",
+    ),
+    (
+        "decode docs/wire-vectors/clean-rice/capture.bin --descriptions tests/data/v1/a/capture.bin --out OUT",
+        2,
+        "tests/data/v1/a/capture.bin: no usable version-2 self-description in it (--descriptions)",
+    ),
+    (
         "decode {dir}/garbage.bin",
         2,
         "the following required arguments were not provided",
@@ -223,6 +238,11 @@ pub const FREEDROP: &[Row] = &[
         "listen --port /dev/ptmx --capture OUT --replay garbage",
         2,
         "`garbage` is not FROM:COUNT",
+    ),
+    (
+        "listen --port /dev/ptmx --capture OUT --replay 4:400:16",
+        2,
+        "`4` is not a sensor group (0 to 3)",
     ),
     (
         "listen --port /dev/ptmx --capture OUT --replay 1:0",
