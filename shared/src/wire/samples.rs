@@ -26,56 +26,6 @@ pub const ESCAPE: u32 = 16;
 /// Bits of an escaped value.
 pub const ESCAPE_BITS: u32 = 20;
 
-/// MSB-first bit writer over a byte slice; fails cleanly when full.
-struct BitWriter<'a> {
-    out: &'a mut [u8],
-    pos: usize, // bytes completed
-    acc: u32,
-    nbits: u32,
-}
-
-impl<'a> BitWriter<'a> {
-    fn new(out: &'a mut [u8]) -> Self {
-        BitWriter {
-            out,
-            pos: 0,
-            acc: 0,
-            nbits: 0,
-        }
-    }
-
-    fn byte(&mut self, b: u8) -> Result<(), WireError> {
-        let slot = self.out.get_mut(self.pos).ok_or(WireError::BufferFull)?;
-        *slot = b;
-        self.pos += 1;
-        Ok(())
-    }
-
-    /// Write the low `n` (≤ 24) bits of `v`.
-    fn bits(&mut self, v: u32, n: u32) -> Result<(), WireError> {
-        if n == 0 {
-            return Ok(());
-        }
-        self.acc = (self.acc << n) | (v & ((1u32 << n) - 1));
-        self.nbits += n;
-        while self.nbits >= 8 {
-            self.nbits -= 8;
-            self.byte((self.acc >> self.nbits) as u8)?;
-        }
-        self.acc &= (1u32 << self.nbits).wrapping_sub(1);
-        Ok(())
-    }
-
-    /// Pad to a byte boundary with zeros.
-    fn align(&mut self) -> Result<(), WireError> {
-        if self.nbits > 0 {
-            let pad = 8 - self.nbits;
-            self.bits(0, pad)?;
-        }
-        Ok(())
-    }
-}
-
 /// MSB-first bit reader over a 64-bit window; every read is bounds-checked.
 struct BitReader<'a> {
     data: &'a [u8],
@@ -242,101 +192,389 @@ pub fn encode(
 /// stack buffer of this size).
 pub const MAX_SETS: usize = 256;
 
-/// Residuals of the fixed predictors of orders 0–3 at `n` (FLAC's fixed predictors), from the
-/// channel's samples `x`; `n ≥ p` for order p.
-#[inline]
-fn residuals(x: &[i32], n: usize) -> [i32; 4] {
-    let at = |i: usize| x.get(i).copied().unwrap_or(0);
-    let (x0, x1, x2, x3) = (
-        at(n),
-        n.checked_sub(1).map_or(0, at),
-        n.checked_sub(2).map_or(0, at),
-        n.checked_sub(3).map_or(0, at),
-    );
-    [x0, x0 - x1, x0 - 2 * x1 + x2, x0 - 3 * x1 + 3 * x2 - x3]
+/// MSB-first bit writer built for speed: a 64-bit accumulator holding fewer than 32 pending
+/// bits, written out 32 bits (four bytes, big-endian) at a time. Never fails mid-way: bytes
+/// past the end of the buffer are not written and [`Self::finish`] says so.
+struct WordWriter<'a> {
+    out: &'a mut [u8],
+    /// bytes completed (written, or counted past the end)
+    pos: usize,
+    /// pending bits: the low `held` bits (above them, bits already written)
+    acc: u64,
+    held: u32,
+    /// a byte fell past the end of `out`
+    full: bool,
 }
 
-/// The order-`p` residual at `n`.
-#[inline]
-fn residual(x: &[i32], n: usize, p: usize) -> i32 {
-    residuals(x, n).get(p).copied().unwrap_or(0)
+impl<'a> WordWriter<'a> {
+    fn new(out: &'a mut [u8]) -> Self {
+        WordWriter {
+            out,
+            pos: 0,
+            acc: 0,
+            held: 0,
+            full: false,
+        }
+    }
+
+    /// Write the `n` (≤ 32) bits of `v` (`v < 2^n`).
+    #[inline(always)]
+    fn put(&mut self, v: u32, n: u32) {
+        self.acc = (self.acc << n) | u64::from(v);
+        self.held += n;
+        if self.held >= 32 {
+            self.held -= 32;
+            self.word((self.acc >> self.held) as u32);
+        }
+    }
+
+    #[inline(always)]
+    fn word(&mut self, w: u32) {
+        match self
+            .out
+            .get_mut(self.pos..)
+            .and_then(|s| s.first_chunk_mut::<4>())
+        {
+            Some(d) => *d = w.to_be_bytes(),
+            None => self.tail(w),
+        }
+        self.pos += 4;
+    }
+
+    /// A word at the end of the buffer: the bytes that fit.
+    #[inline(never)]
+    fn tail(&mut self, w: u32) {
+        for (i, b) in w.to_be_bytes().into_iter().enumerate() {
+            match self.out.get_mut(self.pos + i) {
+                Some(d) => *d = b,
+                None => self.full = true,
+            }
+        }
+    }
+
+    /// Pad to a byte boundary with zeros.
+    #[inline(always)]
+    fn align(&mut self) {
+        let pad = self.held.wrapping_neg() & 7;
+        self.put(0, pad);
+    }
+
+    /// Align, write out what is pending; the bytes written, or `BufferFull`.
+    fn finish(mut self) -> Result<usize, WireError> {
+        self.align();
+        while self.held >= 8 {
+            self.held -= 8;
+            let b = (self.acc >> self.held) as u8;
+            match self.out.get_mut(self.pos) {
+                Some(d) => *d = b,
+                None => self.full = true,
+            }
+            self.pos += 1;
+        }
+        if self.full {
+            Err(WireError::BufferFull)
+        } else {
+            Ok(self.pos)
+        }
+    }
 }
 
+/// The Rice encoding (`docs/wire-format.md` §5), built for speed and byte-identical to the
+/// straightforward encoder (`reference`, in the tests): per channel one pass over its samples
+/// for the four orders' sums of |residual| (the residuals of orders 1–3 as running
+/// differences), one pass that computes the chosen order's zig-zag residuals once, keeps them
+/// and costs the Rice parameters from their sums of `u >> k` (residual by residual only when an
+/// escape may occur), and one pass that writes them through a 32-bit-at-a-time bit writer.
 fn encode_rice(samples: &[i16], channels: usize, out: &mut [u8]) -> Result<usize, WireError> {
     let sets = samples.len() / channels;
     if sets > MAX_SETS {
         return Err(WireError::BadBlock);
     }
-    let mut w = BitWriter::new(out);
-    let mut x = [0i32; MAX_SETS];
+    let mut w = WordWriter::new(out);
+    let mut zz = [0u32; MAX_SETS];
     for c in 0..channels {
-        let Some(x) = x.get_mut(..sets) else {
-            return Err(WireError::BadBlock);
+        let column = || {
+            samples
+                .chunks_exact(channels.max(1))
+                .map(move |s| s.get(c).map_or(0, |&v| i32::from(v)))
         };
-        for (n, v) in x.iter_mut().enumerate() {
-            *v = samples.get(n * channels + c).map_or(0, |&s| i32::from(s));
-        }
-        let x = &*x;
-        // The order: the least sum of |residual| (as FLAC chooses its fixed predictor) …
-        let mut sums = [0u64; 4];
-        for n in 3.min(sets)..sets {
-            let e = residuals(x, n);
-            for (s, r) in sums.iter_mut().zip(e) {
-                *s += u64::from(r.unsigned_abs());
+        // 1. The order: the least sum of |residual| over n ≥ 3 (the first of equals).
+        let mut sums = [0u32; 4];
+        {
+            let (mut x1, mut d1, mut e1) = (0i32, 0i32, 0i32);
+            let mut it = column();
+            for x in it.by_ref().take(3) {
+                let d = x - x1;
+                e1 = d - d1;
+                (x1, d1) = (x, d);
+            }
+            let [s0, s1, s2, s3] = &mut sums;
+            for x in it {
+                let d = x - x1;
+                let e = d - d1;
+                let f = e - e1;
+                *s0 += x.unsigned_abs();
+                *s1 += d.unsigned_abs();
+                *s2 += e.unsigned_abs();
+                *s3 += f.unsigned_abs();
+                (x1, d1, e1) = (x, d, e);
             }
         }
-        let p = (0..4u8)
-            .filter(|&p| usize::from(p) <= sets)
-            .min_by_key(|&p| sums.get(usize::from(p)).copied().unwrap_or(u64::MAX))
+        let mut p = 0usize;
+        for (q, &s) in sums.iter().enumerate().skip(1) {
+            if q <= sets && s < sums.get(p).copied().unwrap_or(u32::MAX) {
+                p = q;
+            }
+        }
+        // 2. The order-p residuals, zig-zagged, kept; the Rice parameter k ≈ log2(mean) and
+        //    its neighbours costed from Σ(u >> k), verbatim if nothing beats 16 bits a sample.
+        let count = sets.saturating_sub(p).max(1) as u32;
+        let mean = (2 * sums.get(p).copied().unwrap_or(0))
+            .checked_div(count)
             .unwrap_or(0);
-        let pu = usize::from(p);
-        // … then the Rice parameter: k ≈ log2(mean zig-zag residual), and its neighbours,
-        // costed exactly; verbatim if nothing beats 16 bits a sample.
-        let count = (sets - pu).max(1) as u64;
-        let mean = (2 * sums.get(pu).copied().unwrap_or(0)) / count;
         let guess = if mean == 0 {
             0
         } else {
-            (63 - mean.leading_zeros()) as u8
+            31 - mean.leading_zeros()
         };
-        let mut best: (u32, u8) = ((sets as u32) * 16, VERBATIM);
-        for k in guess.saturating_sub(1)..=(guess + 1).min(MAX_K) {
-            let mut bits = 16 * u32::from(p);
-            for n in pu..sets {
-                bits += rice_bits(zigzag(residual(x, n, pu)), k);
+        let k_lo = guess.saturating_sub(1);
+        let k_hi = (guess + 1).min(u32::from(MAX_K));
+        let (mut q0, mut q1, mut q2, mut umax) = (0u32, 0u32, 0u32, 0u32);
+        let mut m = 0u32;
+        {
+            let (mut x1, mut x2, mut x3) = (0i32, 0i32, 0i32);
+            let mut slots = zz.iter_mut();
+            for (n, x) in column().enumerate() {
+                if n >= p {
+                    let r = match p {
+                        0 => x,
+                        1 => x - x1,
+                        2 => x - 2 * x1 + x2,
+                        _ => x - 3 * x1 + 3 * x2 - x3,
+                    };
+                    let u = zigzag(r);
+                    if let Some(slot) = slots.next() {
+                        *slot = u;
+                    }
+                    q0 += u >> k_lo;
+                    q1 += u >> (k_lo + 1);
+                    q2 += u >> (k_lo + 2);
+                    umax = umax.max(u);
+                    m += 1;
+                }
+                (x1, x2, x3) = (x, x1, x2);
             }
+        }
+        let kept = zz.get(..m as usize).unwrap_or(&[]);
+        let mut best: (u32, u32) = ((sets as u32) * 16, u32::from(VERBATIM));
+        for (i, k) in (k_lo..=k_hi).enumerate() {
+            let rice = if (umax >> k) < ESCAPE {
+                let q = match i {
+                    0 => q0,
+                    1 => q1,
+                    _ => q2,
+                };
+                q + m * (1 + k)
+            } else {
+                kept.iter().map(|&u| rice_bits(u, k as u8)).sum()
+            };
+            let bits = 16 * p as u32 + rice;
             if bits < best.0 {
                 best = (bits, k);
             }
         }
         let k = best.1;
-        w.align()?;
-        if k == VERBATIM {
-            w.byte(VERBATIM)?;
-            for &v in x {
-                w.bits(v as u32 & 0xFFFF, 16)?;
+        // 3. Write.
+        w.align();
+        if k == u32::from(VERBATIM) {
+            w.put(u32::from(VERBATIM), 8);
+            for x in column() {
+                w.put(x as u32 & 0xFFFF, 16);
             }
             continue;
         }
-        w.byte((p << 6) | k)?;
-        for &v in x.iter().take(pu) {
-            w.bits(v as u32 & 0xFFFF, 16)?;
+        w.put(((p as u32) << 6) | k, 8);
+        for x in column().take(p) {
+            w.put(x as u32 & 0xFFFF, 16);
         }
-        for n in pu..sets {
-            let u = zigzag(residual(x, n, pu));
+        let mask = (1u32 << k) - 1;
+        for &u in kept {
             let q = u >> k;
             if q < ESCAPE {
-                // q ones then a zero, then the k low bits
-                w.bits((1u32 << (q + 1)) - 2, q + 1)?;
-                w.bits(u, u32::from(k))?;
+                // q ones, a zero, the k low bits
+                let len = q + 1 + k;
+                if len <= 32 {
+                    w.put((((2u32 << q) - 2) << k) | (u & mask), len);
+                } else {
+                    w.put((2u32 << q) - 2, q + 1);
+                    w.put(u & mask, k);
+                }
             } else {
-                w.bits((1u32 << ESCAPE) - 1, ESCAPE)?;
-                w.bits(u, ESCAPE_BITS)?;
+                w.put((1u32 << ESCAPE) - 1, ESCAPE);
+                w.put(u & ((1u32 << ESCAPE_BITS) - 1), ESCAPE_BITS);
             }
         }
     }
-    w.align()?;
-    Ok(w.pos)
+    w.finish()
+}
+
+/// The straightforward Rice encoder, as `docs/wire-format.md` §5 states the choices (a copy of
+/// each channel, the residuals recomputed for every order and every Rice parameter costed, a
+/// byte-at-a-time bit writer): the reference the tests hold [`encode`]'s fast encoder to.
+#[cfg(test)]
+pub(crate) mod reference {
+    use super::*;
+
+    /// MSB-first bit writer over a byte slice; fails cleanly when full.
+    struct BitWriter<'a> {
+        out: &'a mut [u8],
+        pos: usize, // bytes completed
+        acc: u32,
+        nbits: u32,
+    }
+
+    impl<'a> BitWriter<'a> {
+        fn new(out: &'a mut [u8]) -> Self {
+            BitWriter {
+                out,
+                pos: 0,
+                acc: 0,
+                nbits: 0,
+            }
+        }
+
+        fn byte(&mut self, b: u8) -> Result<(), WireError> {
+            let slot = self.out.get_mut(self.pos).ok_or(WireError::BufferFull)?;
+            *slot = b;
+            self.pos += 1;
+            Ok(())
+        }
+
+        /// Write the low `n` (≤ 24) bits of `v`.
+        fn bits(&mut self, v: u32, n: u32) -> Result<(), WireError> {
+            if n == 0 {
+                return Ok(());
+            }
+            self.acc = (self.acc << n) | (v & ((1u32 << n) - 1));
+            self.nbits += n;
+            while self.nbits >= 8 {
+                self.nbits -= 8;
+                self.byte((self.acc >> self.nbits) as u8)?;
+            }
+            self.acc &= (1u32 << self.nbits).wrapping_sub(1);
+            Ok(())
+        }
+
+        /// Pad to a byte boundary with zeros.
+        fn align(&mut self) -> Result<(), WireError> {
+            if self.nbits > 0 {
+                let pad = 8 - self.nbits;
+                self.bits(0, pad)?;
+            }
+            Ok(())
+        }
+    }
+
+    /// Residuals of the fixed predictors of orders 0–3 at `n` (FLAC's fixed predictors), from the
+    /// channel's samples `x`; `n ≥ p` for order p.
+    #[inline]
+    fn residuals(x: &[i32], n: usize) -> [i32; 4] {
+        let at = |i: usize| x.get(i).copied().unwrap_or(0);
+        let (x0, x1, x2, x3) = (
+            at(n),
+            n.checked_sub(1).map_or(0, at),
+            n.checked_sub(2).map_or(0, at),
+            n.checked_sub(3).map_or(0, at),
+        );
+        [x0, x0 - x1, x0 - 2 * x1 + x2, x0 - 3 * x1 + 3 * x2 - x3]
+    }
+
+    /// The order-`p` residual at `n`.
+    #[inline]
+    fn residual(x: &[i32], n: usize, p: usize) -> i32 {
+        residuals(x, n).get(p).copied().unwrap_or(0)
+    }
+
+    pub(crate) fn encode_rice(
+        samples: &[i16],
+        channels: usize,
+        out: &mut [u8],
+    ) -> Result<usize, WireError> {
+        let sets = samples.len() / channels;
+        if sets > MAX_SETS {
+            return Err(WireError::BadBlock);
+        }
+        let mut w = BitWriter::new(out);
+        let mut x = [0i32; MAX_SETS];
+        for c in 0..channels {
+            let Some(x) = x.get_mut(..sets) else {
+                return Err(WireError::BadBlock);
+            };
+            for (n, v) in x.iter_mut().enumerate() {
+                *v = samples.get(n * channels + c).map_or(0, |&s| i32::from(s));
+            }
+            let x = &*x;
+            // The order: the least sum of |residual| (as FLAC chooses its fixed predictor) …
+            let mut sums = [0u64; 4];
+            for n in 3.min(sets)..sets {
+                let e = residuals(x, n);
+                for (s, r) in sums.iter_mut().zip(e) {
+                    *s += u64::from(r.unsigned_abs());
+                }
+            }
+            let p = (0..4u8)
+                .filter(|&p| usize::from(p) <= sets)
+                .min_by_key(|&p| sums.get(usize::from(p)).copied().unwrap_or(u64::MAX))
+                .unwrap_or(0);
+            let pu = usize::from(p);
+            // … then the Rice parameter: k ≈ log2(mean zig-zag residual), and its neighbours,
+            // costed exactly; verbatim if nothing beats 16 bits a sample.
+            let count = (sets - pu).max(1) as u64;
+            let mean = (2 * sums.get(pu).copied().unwrap_or(0)) / count;
+            let guess = if mean == 0 {
+                0
+            } else {
+                (63 - mean.leading_zeros()) as u8
+            };
+            let mut best: (u32, u8) = ((sets as u32) * 16, VERBATIM);
+            for k in guess.saturating_sub(1)..=(guess + 1).min(MAX_K) {
+                let mut bits = 16 * u32::from(p);
+                for n in pu..sets {
+                    bits += rice_bits(zigzag(residual(x, n, pu)), k);
+                }
+                if bits < best.0 {
+                    best = (bits, k);
+                }
+            }
+            let k = best.1;
+            w.align()?;
+            if k == VERBATIM {
+                w.byte(VERBATIM)?;
+                for &v in x {
+                    w.bits(v as u32 & 0xFFFF, 16)?;
+                }
+                continue;
+            }
+            w.byte((p << 6) | k)?;
+            for &v in x.iter().take(pu) {
+                w.bits(v as u32 & 0xFFFF, 16)?;
+            }
+            for n in pu..sets {
+                let u = zigzag(residual(x, n, pu));
+                let q = u >> k;
+                if q < ESCAPE {
+                    // q ones then a zero, then the k low bits
+                    w.bits((1u32 << (q + 1)) - 2, q + 1)?;
+                    w.bits(u, u32::from(k))?;
+                } else {
+                    w.bits((1u32 << ESCAPE) - 1, ESCAPE)?;
+                    w.bits(u, ESCAPE_BITS)?;
+                }
+            }
+        }
+        w.align()?;
+        Ok(w.pos)
+    }
 }
 
 /// Decode a payload of `sets × channels` samples in `enc` into `out` (sample-major). Every
@@ -439,6 +677,89 @@ mod tests {
         n
     }
 
+    /// Encode with the fast encoder and the reference: the same bytes. The length.
+    fn same_as_reference(samples: &[i16], channels: usize) -> usize {
+        let sets = samples.len() / channels;
+        let mut a = vec![0u8; rice_max_len(sets, channels)];
+        let mut b = vec![0u8; rice_max_len(sets, channels)];
+        let n = encode(samples, channels, Encoding::Rice, &mut a).unwrap();
+        let m = reference::encode_rice(samples, channels, &mut b).unwrap();
+        assert_eq!(a[..n], b[..m], "{channels} channels, {sets} sets");
+        n
+    }
+
+    /// `sets` sets of `channels` channels, each channel's signal kind (white, random walk,
+    /// noise about a level, rails, slow ramp with noise, constant, steps, small white)
+    /// picked by three bits of `modes`.
+    fn mixed(channels: usize, sets: usize, seed: u64, modes: u64) -> Vec<i16> {
+        let mut x = seed | 1;
+        let mut next = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            x
+        };
+        let mut walk = [0i32; 16];
+        let mut s = Vec::with_capacity(channels * sets);
+        for n in 0..sets {
+            for (c, w) in walk.iter_mut().enumerate().take(channels) {
+                let v = match (modes >> (3 * c)) & 7 {
+                    0 => next() as i16 as i32,
+                    1 => {
+                        *w = (*w + (next() % 61) as i32 - 30).clamp(-32768, 32767);
+                        *w
+                    }
+                    2 => ((next() % 9) as i32 - 4) + 1000 * c as i32,
+                    3 => {
+                        if next() % 2 == 0 {
+                            32767
+                        } else {
+                            -32768
+                        }
+                    }
+                    4 => (n as i32 * 37 - 4000 + (next() % 5) as i32).clamp(-32768, 32767),
+                    5 => -1234,
+                    6 => {
+                        if (n / 17) % 2 == 0 {
+                            20000
+                        } else {
+                            -20000
+                        }
+                    }
+                    _ => (next() % 3) as i32 - 1,
+                };
+                s.push(v as i16);
+            }
+        }
+        s
+    }
+
+    #[test]
+    fn fast_encoder_edge_cases() {
+        for sets in 1..8 {
+            for channels in 1..4 {
+                for modes in 0..64u64 {
+                    same_as_reference(&mixed(channels, sets, 99, modes * 0o1111), channels);
+                }
+            }
+        }
+        // escapes at every parameter, and a residual of exactly 2^16 << k
+        let s: Vec<i16> = (0..256)
+            .map(|i| match i % 5 {
+                0 => i16::MIN,
+                1 => i16::MAX,
+                _ => (i * 13) as i16,
+            })
+            .collect();
+        same_as_reference(&s, 1);
+        same_as_reference(&s, 2);
+        same_as_reference(&s, 16);
+        assert_eq!(
+            encode(&[0; 257], 1, Encoding::Rice, &mut [0; 1024]),
+            Err(WireError::BadBlock)
+        );
+    }
+
     #[test]
     fn smooth_signals_compress() {
         // A slow sine plus a ramp on 3 channels: order 2 predicts it almost exactly.
@@ -514,6 +835,25 @@ mod tests {
             }
             round_trip(&s, channels, Encoding::Raw);
             round_trip(&s, channels, Encoding::Rice);
+            same_as_reference(&s, channels);
+        }
+
+        /// Longer blocks (to the 256-set maximum), mixed modes per channel, and buffers
+        /// around the encoded length: the fast encoder writes the reference's bytes, and
+        /// fails exactly when they do not fit.
+        #[test]
+        fn fast_encoder_is_the_reference(channels in 1usize..17, sets in 1usize..257, seed in any::<u64>(), modes in any::<u64>(), slack in -9i32..9) {
+            let s = mixed(channels, sets, seed, modes);
+            let n = same_as_reference(&s, channels);
+            let len = (n as i32 + slack).max(0) as usize;
+            let mut a = vec![0u8; len];
+            let fast = encode(&s, channels, Encoding::Rice, &mut a);
+            let mut b = vec![0u8; len];
+            let slow = reference::encode_rice(&s, channels, &mut b);
+            prop_assert_eq!(fast.is_ok(), slow.is_ok());
+            if let (Ok(x), Ok(y)) = (fast, slow) {
+                prop_assert_eq!(&a[..x], &b[..y]);
+            }
         }
 
         /// The decoder never panics on arbitrary bytes.
