@@ -19,6 +19,7 @@ mod code;
 pub mod framing;
 pub mod samples;
 pub mod v1;
+pub mod writer;
 
 use core::fmt;
 use serde::{Deserialize, Serialize};
@@ -195,27 +196,7 @@ impl Description<'_> {
     /// The identifier sample frames name this description by: the CRC-32 of its serialized
     /// bytes (spec §3.1).
     pub fn id(&self) -> Result<DescriptionId, WireError> {
-        let digest = postcard::serialize_with_flavor(self, CrcOnly(CRC.digest()))
-            .map_err(|_| WireError::BufferFull)?;
-        Ok(DescriptionId(digest.finalize()))
-    }
-}
-
-/// A postcard flavor that only feeds a CRC: the identifier of a value without a buffer.
-struct CrcOnly<'c>(crc::Digest<'c, u32>);
-
-impl<'c> postcard::ser_flavors::Flavor for CrcOnly<'c> {
-    type Output = crc::Digest<'c, u32>;
-    fn try_push(&mut self, b: u8) -> postcard::Result<()> {
-        self.0.update(&[b]);
-        Ok(())
-    }
-    fn try_extend(&mut self, b: &[u8]) -> postcard::Result<()> {
-        self.0.update(b);
-        Ok(())
-    }
-    fn finalize(self) -> postcard::Result<Self::Output> {
-        Ok(self.0)
+        Ok(writer::description_id(self))
     }
 }
 

@@ -1,0 +1,567 @@
+//! The direct frame writer: a frame's bytes exactly as [`super::encode_frame`] makes them
+//! (postcard, CRC-32, COBS, 0x00; `docs/wire-format.md` §1), written field by field without
+//! postcard's serializer — the firmware's sending path. The body's fields go out as postcard
+//! lays them (varints, zig-zag for signed, `f32` little-endian, lengths before strings, byte
+//! slices and vectors, enum variants by index); the CRC is table-driven over whole slices; COBS
+//! is one pass that copies the runs between zeros. Panic-free by construction (no indexing, no
+//! unwrap, no division); the tests hold it byte for byte to [`super::encode_frame`] on random
+//! frames of every body type, and [`description_id`] to the postcard-serialized
+//! Description's CRC.
+use super::{
+    Body, CRC, Command, Description, DescriptionId, Event, EventKind, Frame, SampleBlock, WireError,
+};
+
+/// Where a body's bytes go: the frame being written, or a CRC alone (the identifier).
+trait Sink {
+    fn put(&mut self, bytes: &[u8]);
+}
+
+/// Postcard's field encodings onto a [`Sink`].
+trait Fields: Sink {
+    #[inline(always)]
+    fn u8(&mut self, v: u8) {
+        self.put(&[v]);
+    }
+    #[inline(always)]
+    fn bool(&mut self, v: bool) {
+        self.u8(u8::from(v));
+    }
+    /// LEB128 varint (postcard's u16, u32, u64, usize).
+    #[inline(always)]
+    fn varint(&mut self, mut v: u64) {
+        let mut b = [0u8; 10];
+        let mut n = 0;
+        for slot in b.iter_mut() {
+            n += 1;
+            if v < 0x80 {
+                *slot = v as u8;
+                break;
+            }
+            *slot = (v as u8) | 0x80;
+            v >>= 7;
+        }
+        self.put(b.get(..n).unwrap_or(&[]));
+    }
+    #[inline(always)]
+    fn i16(&mut self, v: i16) {
+        self.varint(u64::from(((v << 1) ^ (v >> 15)) as u16));
+    }
+    #[inline(always)]
+    fn f32(&mut self, v: f32) {
+        self.put(&v.to_bits().to_le_bytes());
+    }
+    /// A string or byte slice: its length, then its bytes.
+    #[inline(always)]
+    fn bytes(&mut self, v: &[u8]) {
+        self.varint(v.len() as u64);
+        self.put(v);
+    }
+}
+
+impl<T: Sink + ?Sized> Fields for T {}
+
+/// The COBS encoder, one pass: the runs between zeros are copied, the code bytes filled in
+/// behind them. Writes what fits of `out`; [`Cobs::finish`] says whether all did.
+struct Cobs<'a> {
+    out: &'a mut [u8],
+    /// where the current run's code byte goes
+    code_at: usize,
+    /// the next byte's position
+    pos: usize,
+    /// the current run's code: 1 + its bytes so far
+    run: u8,
+    full: bool,
+}
+
+impl<'a> Cobs<'a> {
+    fn new(out: &'a mut [u8]) -> Self {
+        Cobs {
+            out,
+            code_at: 0,
+            pos: 1,
+            run: 1,
+            full: false,
+        }
+    }
+
+    #[inline(always)]
+    fn set(&mut self, at: usize, b: u8) {
+        match self.out.get_mut(at) {
+            Some(d) => *d = b,
+            None => self.full = true,
+        }
+    }
+
+    /// End the current run with its code byte; the next starts at the next byte.
+    #[inline(always)]
+    fn close(&mut self) {
+        self.set(self.code_at, self.run);
+        self.code_at = self.pos;
+        self.pos += 1;
+        self.run = 1;
+    }
+
+    fn write(&mut self, mut data: &[u8]) {
+        while !data.is_empty() {
+            // at most 254 bytes a run
+            let room = usize::from(0xFF - self.run);
+            let chunk = data.get(..room).unwrap_or(data);
+            let nz = chunk.iter().position(|&b| b == 0).unwrap_or(chunk.len());
+            let run = chunk.get(..nz).unwrap_or(&[]);
+            match self.out.get_mut(self.pos..self.pos + nz) {
+                Some(d) => {
+                    for (d, &s) in d.iter_mut().zip(run) {
+                        *d = s;
+                    }
+                }
+                None => self.full = true,
+            }
+            self.pos += nz;
+            self.run += nz as u8;
+            if nz < chunk.len() {
+                // a zero: it ends the run
+                self.close();
+                data = data.get(nz + 1..).unwrap_or(&[]);
+            } else {
+                data = data.get(nz..).unwrap_or(&[]);
+                if self.run == 0xFF {
+                    self.close();
+                }
+            }
+        }
+    }
+
+    /// The last run's code and the 0x00 delimiter; the bytes written.
+    fn finish(mut self) -> Result<usize, WireError> {
+        self.set(self.code_at, self.run);
+        self.set(self.pos, 0);
+        if self.full {
+            Err(WireError::BufferFull)
+        } else {
+            Ok(self.pos + 1)
+        }
+    }
+}
+
+/// A frame being written: its body's bytes through the CRC and COBS.
+struct Writer<'a> {
+    cobs: Cobs<'a>,
+    crc: crc::Digest<'static, u32>,
+}
+
+impl Sink for Writer<'_> {
+    #[inline(always)]
+    fn put(&mut self, bytes: &[u8]) {
+        self.crc.update(bytes);
+        self.cobs.write(bytes);
+    }
+}
+
+/// A body's fields gathered before they go through the CRC and COBS in one piece (a sample
+/// frame's header, an event): most of a frame's small fields in one call.
+struct Small {
+    buf: [u8; 64],
+    len: usize,
+}
+
+impl Sink for Small {
+    #[inline(always)]
+    fn put(&mut self, bytes: &[u8]) {
+        if let Some(d) = self.buf.get_mut(self.len..self.len + bytes.len()) {
+            for (d, &s) in d.iter_mut().zip(bytes) {
+                *d = s;
+            }
+        }
+        // (past the end only if a field were longer than any the header has: see `SMALL`)
+        self.len += bytes.len();
+    }
+}
+
+impl Small {
+    fn new() -> Self {
+        Small {
+            buf: [0; 64],
+            len: 0,
+        }
+    }
+    fn bytes(&self) -> Option<&[u8]> {
+        self.buf.get(..self.len)
+    }
+}
+
+/// The CRC of a body alone: the Description's identifier.
+struct CrcOnly(crc::Digest<'static, u32>);
+
+impl Sink for CrcOnly {
+    fn put(&mut self, bytes: &[u8]) {
+        self.0.update(bytes);
+    }
+}
+
+/// The frame header: version, sequence number, time, body type.
+fn header(s: &mut impl Fields, version: u8, seq: u32, time_us: u64, body: u32) {
+    s.u8(version);
+    s.varint(u64::from(seq));
+    s.varint(time_us);
+    s.varint(u64::from(body));
+}
+
+/// A sample block's fields before its payload, and the payload's length.
+fn block_head(s: &mut impl Fields, b: &SampleBlock<'_>) {
+    s.put(&b.description.0.to_le_bytes());
+    s.u8(b.group);
+    s.varint(u64::from(b.first_sample));
+    s.varint(u64::from(b.sets));
+    s.u8(b.channels);
+    s.varint(u64::from(b.encoding.code()));
+    s.varint(u64::from(b.saturated));
+    s.varint(u64::from(b.unsent));
+    s.bool(b.replay);
+    s.varint(b.data.len() as u64);
+}
+
+fn event(s: &mut impl Fields, e: &Event) {
+    s.varint(u64::from(e.sample));
+    s.bool(e.replay);
+    let v = |x: u32| u64::from(x);
+    match e.kind {
+        EventKind::Armed => s.varint(0),
+        EventKind::Release => s.varint(1),
+        EventKind::SensorFault { channel, code } => {
+            s.varint(2);
+            s.u8(channel);
+            s.u8(code);
+        }
+        EventKind::Overrun { missed } => {
+            s.varint(3);
+            s.varint(v(missed));
+        }
+        EventKind::Housekeeping {
+            battery_mv,
+            temperature_cdeg,
+        } => {
+            s.varint(4);
+            s.varint(u64::from(battery_mv));
+            s.i16(temperature_cdeg);
+        }
+        EventKind::RateChanged { hz } => {
+            s.varint(5);
+            s.varint(v(hz));
+        }
+        EventKind::Pong { token } => {
+            s.varint(6);
+            s.varint(v(token));
+        }
+        EventKind::ReplayDone {
+            group,
+            from,
+            count,
+            missing,
+        } => {
+            s.varint(7);
+            s.u8(group);
+            s.varint(v(from));
+            s.varint(v(count));
+            s.varint(v(missing));
+        }
+        EventKind::Disarmed => s.varint(8),
+    }
+}
+
+fn command(s: &mut impl Fields, c: &Command) {
+    let v = |x: u32| u64::from(x);
+    match *c {
+        Command::Arm => s.varint(0),
+        Command::Disarm => s.varint(1),
+        Command::SetRate { hz } => {
+            s.varint(2);
+            s.varint(v(hz));
+        }
+        Command::Replay {
+            group,
+            from,
+            count,
+            max_sets,
+        } => {
+            s.varint(3);
+            s.u8(group);
+            s.varint(v(from));
+            s.varint(v(count));
+            s.varint(u64::from(max_sets));
+        }
+        Command::Ping { token } => {
+            s.varint(4);
+            s.varint(v(token));
+        }
+        Command::Describe => s.varint(5),
+    }
+}
+
+fn description(s: &mut impl Fields, d: &Description<'_>) {
+    s.u8(d.firmware.major);
+    s.u8(d.firmware.minor);
+    s.u8(d.firmware.patch);
+    s.bytes(d.model_id.as_bytes());
+    s.varint(u64::from(d.encoding.code()));
+    s.varint(d.groups.len() as u64);
+    for g in &d.groups {
+        s.varint(u64::from(g.rate_hz));
+        s.varint(u64::from(g.block_len));
+    }
+    s.varint(d.channels.len() as u64);
+    for c in &d.channels {
+        s.bytes(c.name.as_bytes());
+        s.bytes(c.part.as_bytes());
+        s.varint(u64::from(c.kind.code()));
+        s.varint(u64::from(c.axis.code()));
+        s.u8(c.group);
+        for &x in &c.location {
+            s.f32(x);
+        }
+        s.f32(c.range);
+        s.f32(c.scale);
+        s.f32(c.offset);
+        s.i16(c.saturation);
+    }
+}
+
+/// Write `frame` onto `out` as it goes on the wire — the bytes of [`super::encode_frame`].
+/// Returns the bytes written; [`WireError::BufferFull`] if they do not all fit.
+pub fn write_frame(frame: &Frame<'_>, out: &mut [u8]) -> Result<usize, WireError> {
+    let mut w = Writer {
+        cobs: Cobs::new(out),
+        crc: CRC.digest(),
+    };
+    let mut head = Small::new();
+    let (version, seq, time) = (frame.version, frame.seq, frame.time_us);
+    match &frame.body {
+        Body::Description(d) => {
+            header(&mut w, version, seq, time, 0);
+            description(&mut w, d);
+        }
+        Body::Samples(b) => {
+            header(&mut head, version, seq, time, 1);
+            block_head(&mut head, b);
+            w.put(head.bytes().ok_or(WireError::BufferFull)?);
+            w.put(b.data);
+        }
+        Body::Event(e) => {
+            header(&mut head, version, seq, time, 2);
+            event(&mut head, e);
+            w.put(head.bytes().ok_or(WireError::BufferFull)?);
+        }
+        Body::Command(c) => {
+            header(&mut head, version, seq, time, 3);
+            command(&mut head, c);
+            w.put(head.bytes().ok_or(WireError::BufferFull)?);
+        }
+    }
+    let crc = w.crc.finalize().to_le_bytes();
+    w.cobs.write(&crc);
+    w.cobs.finish()
+}
+
+/// The identifier sample frames name a Description by: the CRC-32 of its bytes (spec §3.1).
+pub fn description_id(d: &Description<'_>) -> DescriptionId {
+    let mut c = CrcOnly(CRC.digest());
+    description(&mut c, d);
+    DescriptionId(c.0.finalize())
+}
+
+/// The Small buffer holds the longest header and event: 1 + 5 + 10 + 5 before the body, at
+/// most 4 + 1 + 5 + 3 + 1 + 5 + 5 + 5 + 1 + 5 of a sample block's fields.
+const _SMALL: () = assert!(1 + 5 + 10 + 5 + (4 + 1 + 5 + 3 + 1 + 5 + 5 + 5 + 1 + 5) <= 64);
+
+#[cfg(test)]
+mod tests {
+    use super::super::{
+        Axis, Channel, Encoding, FirmwareVersion, Group, MAX_FRAME, SensorKind, encode_frame,
+    };
+    use super::*;
+    use proptest::prelude::*;
+    use std::vec;
+    use std::vec::Vec;
+
+    fn encoding() -> impl Strategy<Value = Encoding> {
+        prop_oneof![
+            Just(Encoding::Raw),
+            Just(Encoding::Rice),
+            any::<u32>().prop_map(Encoding::Other)
+        ]
+    }
+
+    fn event_kind() -> impl Strategy<Value = EventKind> {
+        prop_oneof![
+            Just(EventKind::Armed),
+            Just(EventKind::Release),
+            (any::<u8>(), any::<u8>())
+                .prop_map(|(channel, code)| EventKind::SensorFault { channel, code }),
+            any::<u32>().prop_map(|missed| EventKind::Overrun { missed }),
+            (any::<u16>(), any::<i16>()).prop_map(|(battery_mv, temperature_cdeg)| {
+                EventKind::Housekeeping {
+                    battery_mv,
+                    temperature_cdeg,
+                }
+            }),
+            any::<u32>().prop_map(|hz| EventKind::RateChanged { hz }),
+            any::<u32>().prop_map(|token| EventKind::Pong { token }),
+            (any::<u8>(), any::<u32>(), any::<u32>(), any::<u32>()).prop_map(
+                |(group, from, count, missing)| EventKind::ReplayDone {
+                    group,
+                    from,
+                    count,
+                    missing
+                }
+            ),
+            Just(EventKind::Disarmed),
+        ]
+    }
+
+    fn command() -> impl Strategy<Value = Command> {
+        prop_oneof![
+            Just(Command::Arm),
+            Just(Command::Disarm),
+            any::<u32>().prop_map(|hz| Command::SetRate { hz }),
+            (any::<u8>(), any::<u32>(), any::<u32>(), any::<u16>()).prop_map(
+                |(group, from, count, max_sets)| Command::Replay {
+                    group,
+                    from,
+                    count,
+                    max_sets
+                }
+            ),
+            any::<u32>().prop_map(|token| Command::Ping { token }),
+            Just(Command::Describe),
+        ]
+    }
+
+    /// Strings for names: 0 to 40 bytes, some non-ASCII.
+    const NAMES: [&str; 6] = [
+        "",
+        "GAXMBBI",
+        "ADXL375",
+        "TANK600-1/15",
+        "µ-Kanal für Ärger",
+        "ABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789abcd",
+    ];
+
+    fn description_of(seed: u64, channels: usize, groups: usize) -> Description<'static> {
+        let mut x = seed | 1;
+        let mut next = move || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            x
+        };
+        let mut d = Description {
+            firmware: FirmwareVersion {
+                major: next() as u8,
+                minor: next() as u8,
+                patch: next() as u8,
+            },
+            model_id: NAMES[(next() % 6) as usize],
+            encoding: Encoding::from_code((next() % 4) as u32 * (next() % 1000) as u32),
+            groups: heapless::Vec::new(),
+            channels: heapless::Vec::new(),
+        };
+        for _ in 0..groups {
+            let _ = d.groups.push(Group {
+                rate_hz: (next() >> (next() % 64)) as u32,
+                block_len: (next() >> (next() % 64)) as u16,
+            });
+        }
+        for _ in 0..channels {
+            let f = |v: u64| f32::from_bits(v as u32);
+            let _ = d.channels.push(Channel {
+                name: NAMES[(next() % 6) as usize],
+                part: NAMES[(next() % 6) as usize],
+                kind: SensorKind::from_code((next() % 7) as u32),
+                axis: Axis::from_code((next() % 5) as u32 * (next() % 300) as u32),
+                group: next() as u8,
+                location: [f(next()), 0.5, -1.25],
+                range: f(next()),
+                scale: 0.049,
+                offset: f(next()),
+                saturation: next() as i16,
+            });
+        }
+        d
+    }
+
+    /// The writer's bytes are postcard's, and both fail alike in a buffer `slack` bytes
+    /// shorter or longer than the frame.
+    fn same(f: &Frame<'_>, slack: i32) -> Result<(), TestCaseError> {
+        let mut a = vec![0u8; MAX_FRAME];
+        let n = encode_frame(f, &mut a).unwrap();
+        let mut b = vec![0u8; MAX_FRAME];
+        let m = write_frame(f, &mut b).unwrap();
+        prop_assert_eq!(&a[..n], &b[..m]);
+        let len = (n as i32 + slack).max(0) as usize;
+        let (mut a, mut b) = (vec![0u8; len], vec![0u8; len]);
+        prop_assert_eq!(encode_frame(f, &mut a), write_frame(f, &mut b));
+        Ok(())
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(400))]
+        #[test]
+        fn sample_frames(seq in any::<u32>(), time in any::<u64>(), id in any::<u32>(), group in any::<u8>(), first in any::<u32>(), sets in any::<u16>(), channels in any::<u8>(), enc in encoding(), saturated in any::<u32>(), unsent in any::<u32>(), replay in any::<bool>(), data in proptest::collection::vec(prop_oneof![Just(0u8), any::<u8>(), 1u8..=255], 0..1200), slack in -3i32..3) {
+            let f = Frame { version: 2, seq, time_us: time >> (time % 64), body: Body::Samples(SampleBlock {
+                description: DescriptionId(id), group, first_sample: first, sets, channels, encoding: enc,
+                saturated, unsent, replay, data: &data,
+            })};
+            same(&f, slack)?;
+        }
+
+        /// Payloads without zeros, around COBS's 254-byte runs.
+        #[test]
+        fn long_runs(len in 200usize..1100, fill in 1u8..=255, zero_at in proptest::option::of(0usize..1100)) {
+            let mut data = vec![fill; len];
+            if let Some(z) = zero_at.filter(|&z| z < len) { data[z] = 0; }
+            let f = Frame { version: 2, seq: 1, time_us: 7, body: Body::Samples(SampleBlock {
+                description: DescriptionId(0x0101_0101), group: 1, first_sample: 1, sets: 1, channels: 1,
+                encoding: Encoding::Rice, saturated: 1, unsent: 1, replay: true, data: &data,
+            })};
+            same(&f, 0)?;
+        }
+
+        #[test]
+        fn event_frames(seq in any::<u32>(), time in any::<u64>(), sample in any::<u32>(), replay in any::<bool>(), kind in event_kind(), version in any::<u8>(), slack in -3i32..3) {
+            let f = Frame { version, seq, time_us: time, body: Body::Event(Event { sample, replay, kind }) };
+            same(&f, slack)?;
+        }
+
+        #[test]
+        fn command_frames(seq in any::<u32>(), c in command(), slack in -3i32..3) {
+            same(&Frame { version: 2, seq, time_us: 0, body: Body::Command(c) }, slack)?;
+        }
+
+        #[test]
+        fn description_frames(seed in any::<u64>(), channels in 0usize..17, groups in 0usize..5, seq in any::<u32>(), time in any::<u64>(), slack in -3i32..3) {
+            let d = description_of(seed, channels, groups);
+            let mut ser = vec![0u8; 4096];
+            let n = postcard::to_slice(&d, &mut ser).unwrap().len();
+            prop_assert_eq!(description_id(&d), DescriptionId(CRC.checksum(&ser[..n])));
+            same(&Frame { version: 2, seq, time_us: time, body: Body::Description(d) }, slack)?;
+        }
+    }
+
+    #[test]
+    fn empty_and_tiny_buffers() {
+        let f = Frame {
+            version: 2,
+            seq: 0,
+            time_us: 0,
+            body: Body::Event(Event {
+                sample: 0,
+                replay: false,
+                kind: EventKind::Armed,
+            }),
+        };
+        for len in 0..16 {
+            let (mut a, mut b) = (vec![0u8; len], vec![0u8; len]);
+            assert_eq!(encode_frame(&f, &mut a), write_frame(&f, &mut b), "{len}");
+        }
+        let _: Vec<u8> = Vec::new();
+    }
+}
