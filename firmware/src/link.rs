@@ -4,11 +4,14 @@
 //! at 0x00 and decodes commands (`shared::wire`).
 use embedded_hal_nb::serial::Write;
 use freedrop_shared::wire::{self, Command};
-use heapless::Deque;
 
-/// Bytes of encoded frames waiting for the link.
+/// Bytes of encoded frames waiting for the link: a ring of `N` bytes, filled a whole frame at
+/// a time (two copies at most), drained a byte at a time into the port.
 pub struct TxQueue<const N: usize> {
-    bytes: Deque<u8, N>,
+    bytes: [u8; N],
+    /// the oldest byte's position
+    head: usize,
+    len: usize,
 }
 
 impl<const N: usize> Default for TxQueue<N> {
@@ -21,23 +24,25 @@ impl<const N: usize> TxQueue<N> {
     /// Empty.
     pub const fn new() -> Self {
         TxQueue {
-            bytes: Deque::new(),
+            bytes: [0; N],
+            head: 0,
+            len: 0,
         }
     }
 
     /// Free bytes.
     pub fn free(&self) -> usize {
-        N - self.bytes.len()
+        N - self.len
     }
 
     /// Bytes waiting.
     pub fn len(&self) -> usize {
-        self.bytes.len()
+        self.len
     }
 
     /// Nothing waiting.
     pub fn is_empty(&self) -> bool {
-        self.bytes.is_empty()
+        self.len == 0
     }
 
     /// Queue a whole encoded frame, or refuse it (false) if it does not fit entirely.
@@ -45,20 +50,30 @@ impl<const N: usize> TxQueue<N> {
         if frame.len() > self.free() {
             return false;
         }
-        for &b in frame {
-            // cannot fail: the space was checked
-            let _ = self.bytes.push_back(b);
+        // the free space: from the tail to the end of the ring, then from its start
+        let tail = (self.head + self.len) % N;
+        let (first, second) = frame.split_at(frame.len().min(N - tail));
+        if let Some(d) = self.bytes.get_mut(tail..tail + first.len()) {
+            d.copy_from_slice(first);
         }
+        if let Some(d) = self.bytes.get_mut(..second.len()) {
+            d.copy_from_slice(second);
+        }
+        self.len += frame.len();
         true
     }
 
     /// Hand bytes to the port until it would block; returns how many went.
     pub fn drain<W: Write<u8>>(&mut self, port: &mut W) -> usize {
         let mut sent = 0;
-        while let Some(&b) = self.bytes.front() {
+        while self.len > 0 {
+            let Some(&b) = self.bytes.get(self.head) else {
+                break;
+            };
             match port.write(b) {
                 Ok(()) => {
-                    self.bytes.pop_front();
+                    self.head = if self.head + 1 == N { 0 } else { self.head + 1 };
+                    self.len -= 1;
                     sent += 1;
                 }
                 // WouldBlock or a port error: try again on the next poll; nothing is lost.

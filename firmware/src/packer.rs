@@ -126,6 +126,9 @@ pub struct Packer<const C: usize> {
     frame: [u8; FRAME_BYTES],
     samples: [i16; MAX_BLOCK * MAX_CHANNELS],
     counters: PackerCounters,
+    /// the state in which the groups ≥ 1 last had less than a block each to send (so that
+    /// [`Packer::poll`] need not look again while it holds): frontier, positions, rate
+    groups_quiet: Option<(u32, [u32; MAX_GROUPS], u32)>,
 }
 
 impl<const C: usize> Packer<C> {
@@ -162,6 +165,7 @@ impl<const C: usize> Packer<C> {
             frame: [0; FRAME_BYTES],
             samples: [0; MAX_BLOCK * MAX_CHANNELS],
             counters: PackerCounters::default(),
+            groups_quiet: None,
         };
         p.set_rate(p.cfg.sample_rate_hz);
         p
@@ -207,7 +211,7 @@ impl<const C: usize> Packer<C> {
     fn set_rate(&mut self, hz: u32) {
         self.cfg.sample_rate_hz = hz.max(1);
         self.plan = Plan::new(&self.layout, self.cfg.sample_rate_hz, self.cfg.block_len);
-        self.description_id = self.description().id().unwrap_or_default();
+        self.description_id = wire::writer::description_id(&self.description());
         self.next_description_us = 0;
     }
 
@@ -354,7 +358,7 @@ impl<const C: usize> Packer<C> {
             time_us,
             body,
         };
-        wire::encode_frame(&f, &mut self.frame).ok()
+        wire::writer::write_frame(&f, &mut self.frame).ok()
     }
 
     /// Queue the encoded frame of `len` bytes; false if the queue has no room for all of it.
@@ -398,7 +402,7 @@ impl<const C: usize> Packer<C> {
             time_us,
             body: Body::Samples(block),
         };
-        let encoded = wire::encode_frame(&f, &mut self.frame);
+        let encoded = wire::writer::write_frame(&f, &mut self.frame);
         drop(f);
         match encoded {
             Ok(len) => self.queue(len),
@@ -483,16 +487,20 @@ impl<const C: usize> Packer<C> {
             self.pack_groups(lock, false);
         }
         let done = lock.lock(|s| !s.is_armed() && !s.has_block());
-        self.pack_groups(lock, done);
+        let quiet = self.pack_groups(lock, done);
+        self.groups_quiet =
+            (quiet && !done).then_some((self.frontier, self.group_sent, self.cfg.sample_rate_hz));
     }
 
     /// Groups 1 and up: their samples in the base ticks taken so far, a block of the group's
-    /// block length at a time; with `all`, what is left too (sampling has stopped).
-    fn pack_groups<'r, S, L, const R: usize>(&mut self, lock: &mut L, all: bool)
+    /// block length at a time; with `all`, what is left too (sampling has stopped). Whether
+    /// every group stopped for want of samples (less than a block, or none, left to send).
+    fn pack_groups<'r, S, L, const R: usize>(&mut self, lock: &mut L, all: bool) -> bool
     where
         S: SampleSource<C>,
         L: Lock<'r, S, C, R>,
     {
+        let mut quiet = true;
         for g in 1..self.plan.groups.len() {
             let Some(gp) = self.plan.groups.get(g) else {
                 break;
@@ -508,6 +516,7 @@ impl<const C: usize> Packer<C> {
                     break;
                 }
                 let Some((run, time_us)) = self.gather(lock, g as u8, from, end, block_len) else {
+                    quiet = false;
                     break;
                 };
                 if run.sets > 0 && !self.queue_block(time_us, g as u8, &run, false) {
@@ -517,10 +526,12 @@ impl<const C: usize> Packer<C> {
                     *sent = run.next;
                 }
                 if run.next <= from {
+                    quiet = false;
                     break;
                 }
             }
         }
+        quiet
     }
 
     /// Up to `max` consecutive recorded samples of group `g` at the base ticks `from..end`
@@ -586,6 +597,13 @@ impl<const C: usize> Packer<C> {
         W: Write<u8>,
     {
         self.now_us = self.now_us.max(now_us);
+        // Nothing to do but the link (most wakes: a tick that finished no block): armed, no
+        // block or event from the sampler, none of ours waiting, no self-description or
+        // housekeeping due, the groups as they were when each had less than a block, no replay.
+        if self.nothing_due(now_us, lock) {
+            self.send(link);
+            return;
+        }
         // 0. The sampler's events.
         self.take_events(lock);
         let armed = lock.lock(|s| s.is_armed());
@@ -635,8 +653,28 @@ impl<const C: usize> Packer<C> {
             }
         }
         // 7. The link.
+        self.send(link);
+    }
+
+    /// The link: what the transmit queue holds, until the port would block.
+    fn send<W: Write<u8>>(&mut self, link: &mut W) {
         let sent = self.tx.drain(link);
         self.counters.bytes_sent = self.counters.bytes_sent.wrapping_add(sent as u32);
+    }
+
+    /// Whether a poll at `now_us` would do nothing but send (see [`Packer::poll`]).
+    fn nothing_due<'r, S, L, const R: usize>(&self, now_us: u64, lock: &mut L) -> bool
+    where
+        S: SampleSource<C>,
+        L: Lock<'r, S, C, R>,
+    {
+        now_us < self.next_description_us
+            && self.events.is_empty()
+            && self.replay.is_none()
+            && self.replays.is_empty()
+            && now_us.saturating_sub(self.last_housekeeping_us) < self.cfg.housekeeping_every_us
+            && self.groups_quiet == Some((self.frontier, self.group_sent, self.cfg.sample_rate_hz))
+            && lock.lock(|s| s.is_armed() && !s.has_block() && !s.has_event())
     }
 
     fn poll_replay<'r, S, L, const R: usize>(&mut self, lock: &mut L)

@@ -250,6 +250,15 @@ impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Sampler<'r, S, C, R
     /// that is due (a tick a little early reads one behind: that is not an overrun).
     fn overrun_at(&self, now_us: u64) -> u32 {
         let elapsed = now_us.saturating_sub(self.t0_us);
+        // The usual case without the division: the set after the next one is not due yet
+        // (`elapsed·rate < (k + 1)·10⁶`, k the next set's index since t0), and k is less
+        // than 2³¹, where the wrapping difference below reads "not missed" too.
+        let k = self.next.wrapping_sub(self.t0_index);
+        if k < u32::MAX / 2
+            && elapsed.saturating_mul(u64::from(self.rate_hz)) < (u64::from(k) + 1) * 1_000_000
+        {
+            return 0;
+        }
         let at = self
             .t0_index
             .wrapping_add((elapsed.saturating_mul(u64::from(self.rate_hz)) / 1_000_000) as u32);
@@ -324,6 +333,11 @@ impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Sampler<'r, S, C, R
     /// Whether a finished block waits for the packer.
     pub(crate) fn has_block(&self) -> bool {
         !self.ready.is_empty()
+    }
+
+    /// Whether an event waits for the packer.
+    pub(crate) fn has_event(&self) -> bool {
+        !self.events.is_empty()
     }
 
     /// The oldest event not yet taken.

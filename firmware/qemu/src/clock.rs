@@ -17,12 +17,27 @@ pub const TIMER0: Timer = Timer(0x4000_0000);
 /// The time base.
 const TIMER1: Timer = Timer(0x4000_1000);
 
+/// The time base: TIMER1 at the last look, and the ticks and µs since it started (the µs kept
+/// as ticks / 25 with the remainder, so that reading the time takes no 64-bit division).
+struct Base {
+    last: Cell<u32>,
+    ticks: Cell<u64>,
+    us: Cell<u64>,
+    /// ticks since the last whole µs (< 25)
+    rem: Cell<u32>,
+}
+
+// TIMER1 reads 0 until started (then u32::MAX and down)
+static BASE: Mutex<Base> = Mutex::new(Base {
+    last: Cell::new(0),
+    ticks: Cell::new(0),
+    us: Cell::new(0),
+    rem: Cell::new(0),
+});
+
 /// Time accounting, in timer ticks (40 ns).
 #[derive(Clone, Copy)]
 pub struct Clock {
-    /// TIMER1 reading at the last look, and the ticks before it
-    last: u32,
-    base: u64,
     /// In the sample-timer interrupt.
     pub tick: u64,
     /// In the HIL port's receive interrupt (SysTick cycles at the 25 MHz core clock: outside
@@ -32,14 +47,21 @@ pub struct Clock {
     pub idle: u64,
 }
 
-static CLOCK: Mutex<Cell<Clock>> = Mutex::new(Cell::new(Clock {
-    // TIMER1 reads 0 until started (then u32::MAX and down)
-    last: 0,
-    base: 0,
-    tick: 0,
-    hil: 0,
-    idle: 0,
-}));
+/// [`Clock`], a cell a field.
+struct Account {
+    tick: Cell<u64>,
+    hil: Cell<u64>,
+    idle: Cell<u64>,
+}
+
+static ACCOUNT: Mutex<Account> = Mutex::new(Account {
+    tick: Cell::new(0),
+    hil: Cell::new(0),
+    idle: Cell::new(0),
+});
+
+/// Ticks per µs.
+const TICKS_PER_US: u32 = (PCLK / 1_000_000) as u32;
 
 /// The sample timer's schedule, timer ticks.
 #[derive(Clone, Copy)]
@@ -160,13 +182,23 @@ pub fn cycles_between(start: u32, end: u32) -> u64 {
 
 /// Timer ticks since boot (TIMER1 counts down from u32::MAX).
 pub fn ticks(cs: CriticalSection<'_>) -> u64 {
-    let cell = CLOCK.borrow(cs);
-    let mut c = cell.get();
+    let b = BASE.borrow(cs);
     let v = TIMER1.value();
-    c.base += u64::from(c.last.wrapping_sub(v));
-    c.last = v;
-    cell.set(c);
-    c.base
+    let d = b.last.get().wrapping_sub(v);
+    b.last.set(v);
+    let t = b.ticks.get() + u64::from(d);
+    b.ticks.set(t);
+    let rem = b.rem.get() + d % TICKS_PER_US;
+    let carry = rem >= TICKS_PER_US;
+    b.rem.set(if carry { rem - TICKS_PER_US } else { rem });
+    b.us.set(b.us.get() + u64::from(d / TICKS_PER_US) + u64::from(carry));
+    t
+}
+
+/// [`ticks`], and the same time in µs (`us(ticks)`, without its division).
+pub fn ticks_us(cs: CriticalSection<'_>) -> (u64, u64) {
+    let t = ticks(cs);
+    (t, BASE.borrow(cs).us.get())
 }
 
 /// [`ticks`] in a critical section of its own.
@@ -181,16 +213,25 @@ pub fn us(ticks: u64) -> u64 {
 
 /// The time accounted so far.
 pub fn accounted(cs: CriticalSection<'_>) -> Clock {
-    CLOCK.borrow(cs).get()
+    let a = ACCOUNT.borrow(cs);
+    Clock {
+        tick: a.tick.get(),
+        hil: a.hil.get(),
+        idle: a.idle.get(),
+    }
 }
 
-/// Add to the time accounting.
-pub fn account(f: impl FnOnce(&mut Clock)) {
+/// Account `t` ticks to the sample interrupt.
+pub fn account_tick(cs: CriticalSection<'_>, t: u64) {
+    let c = &ACCOUNT.borrow(cs).tick;
+    c.set(c.get() + t);
+}
+
+/// Account `t` cycles to the HIL port's receive interrupt.
+pub fn account_hil(t: u64) {
     critical_section::with(|cs| {
-        let cell = CLOCK.borrow(cs);
-        let mut c = cell.get();
-        f(&mut c);
-        cell.set(c);
+        let c = &ACCOUNT.borrow(cs).hil;
+        c.set(c.get() + t);
     });
 }
 
@@ -203,10 +244,7 @@ pub fn wake() {
 /// idle time.
 pub fn idle() {
     // (the HIL port's receive time is outside the time base: only the tick's is subtracted)
-    let (t0, isr0) = critical_section::with(|cs| {
-        let c = CLOCK.borrow(cs).get();
-        (ticks(cs), c.tick)
-    });
+    let (t0, isr0) = critical_section::with(|cs| (ticks(cs), ACCOUNT.borrow(cs).tick.get()));
     // (not WFI: under -icount, QEMU 7.2 now and then misses the timer interrupt that
     // should end a WFI, and the sampler sees an overrun; spinning costs wall time only)
     WOKE.store(false, Ordering::Release);
@@ -215,11 +253,10 @@ pub fn idle() {
     }
     critical_section::with(|cs| {
         let t1 = ticks(cs);
-        let cell = CLOCK.borrow(cs);
-        let mut c = cell.get();
-        let isr = c.tick.saturating_sub(isr0);
-        c.idle += t1.saturating_sub(t0).saturating_sub(isr);
-        cell.set(c);
+        let a = ACCOUNT.borrow(cs);
+        let isr = a.tick.get().saturating_sub(isr0);
+        a.idle
+            .set(a.idle.get() + t1.saturating_sub(t0).saturating_sub(isr));
     });
 }
 

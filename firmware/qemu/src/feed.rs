@@ -109,7 +109,7 @@ extern "C" fn UART0_RX_IRQ() {
         }
     });
     let end = clock::cycles();
-    clock::account(|c| c.hil += clock::cycles_between(start, end));
+    clock::account_hil(clock::cycles_between(start, end));
     clock::resume(held);
 }
 

@@ -47,7 +47,6 @@ use freedrop_firmware::record::Record;
 use freedrop_firmware::sampler::{Lock, Sampler};
 use freedrop_firmware::source::{Fault, SampleSource};
 use freedrop_shared::hil::{LayoutKind, MAX_BATCH, Report, ToHost};
-use ring::FedSet;
 use static_cell::StaticCell;
 use telemetry_port::TelemetryPort;
 
@@ -113,18 +112,18 @@ extern "C" fn TIMER0_IRQ() {
         // one critical section from taking the set to sampling it
         let done = critical_section::with(|cs| {
             let mut s = shared.borrow_ref_mut(cs);
-            let now = us(ticks(cs));
+            let (_, now) = clock::ticks_us(cs);
             if !s.is_armed() {
                 s.tick(now);
                 return true;
             }
             let want = s.index_due(now);
             let mut feed = FEED.borrow_ref_mut(cs);
-            if feed.stop && !feed.sets.has(want) {
+            let taken = feed.sets.take_into(want, &mut s.source_mut().0);
+            if taken.is_none() && feed.stop {
                 // the host has no more
                 return true;
             }
-            let taken = feed.sets.take(want);
             let from = if taken.is_some() {
                 want.wrapping_add(1)
             } else {
@@ -132,11 +131,10 @@ extern "C" fn TIMER0_IRQ() {
             };
             top_up(cs, &mut feed, from);
             match taken {
-                Some(FedSet { set, release }) => {
+                Some(release) => {
                     if release {
                         s.release(now);
                     }
-                    s.source_mut().0 = set;
                     s.tick(now);
                     true
                 }
@@ -162,12 +160,11 @@ extern "C" fn TIMER0_IRQ() {
     }
     // the next deadline, on the time base (a periodic reload alone would drift across the
     // stalls)
-    let end = critical_section::with(|cs| {
+    critical_section::with(|cs| {
         let now = ticks(cs);
         clock::schedule(cs, now);
-        now
+        clock::account_tick(cs, now.wrapping_sub(start));
     });
-    clock::account(|c| c.tick += end.wrapping_sub(start));
     clock::wake();
 }
 
@@ -255,22 +252,32 @@ fn main() -> ! {
     }
     let mut stopped = false;
     loop {
-        let now = now_ticks();
+        let (now, now_us) = critical_section::with(clock::ticks_us);
         let mut busy = false;
         while let Some(b) = link.read() {
             packer.receive(b, &mut lock);
             busy = true;
         }
-        packer.poll(us(now), &mut lock, &mut link);
-        let (armed, new_rate, next) = lock.lock(|s| (s.is_armed(), s.rate_hz(), s.next_index()));
+        packer.poll(now_us, &mut lock, &mut link);
+        let (armed, new_rate, next, stop, report_wanted, exit, more) =
+            critical_section::with(|cs| {
+                let s = shared.borrow_ref(cs);
+                let f = FEED.borrow_ref(cs);
+                let next = s.next_index();
+                (
+                    s.is_armed(),
+                    s.rate_hz(),
+                    next,
+                    f.stop,
+                    f.report,
+                    f.exit,
+                    f.sets.has(next),
+                )
+            });
         if new_rate != rate {
             rate = new_rate;
             clock::start_sampling(PCLK / u64::from(rate));
         }
-        let (stop, report_wanted, exit, more) = critical_section::with(|cs| {
-            let f = FEED.borrow_ref(cs);
-            (f.stop, f.report, f.exit, f.sets.has(next))
-        });
         if armed && !stopped && next == 0 {
             armed_at = now;
         }

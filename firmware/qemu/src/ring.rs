@@ -52,18 +52,16 @@ impl Ring {
         self.index.get(Self::slot(i)) == Some(&i)
     }
 
-    /// Take set `i` (the slot is emptied).
-    pub fn take(&mut self, i: u32) -> Option<FedSet> {
+    /// Take set `i` into `out` (the slot is emptied): whether the release input opens at it,
+    /// `None` if the set is not held.
+    pub fn take_into(&mut self, i: u32, out: &mut [i16; C]) -> Option<bool> {
         let k = Self::slot(i);
-        if !self.has(i) {
+        let x = self.index.get_mut(k)?;
+        if *x != i {
             return None;
         }
-        if let Some(x) = self.index.get_mut(k) {
-            *x = u32::MAX;
-        }
-        Some(FedSet {
-            set: *self.sets.get(k)?,
-            release: *self.release.get(k)?,
-        })
+        *x = u32::MAX;
+        *out = *self.sets.get(k)?;
+        self.release.get(k).copied()
     }
 }
