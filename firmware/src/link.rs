@@ -66,18 +66,24 @@ impl<const N: usize> TxQueue<N> {
     /// Hand bytes to the port until it would block; returns how many went.
     pub fn drain<W: Write<u8>>(&mut self, port: &mut W) -> usize {
         let mut sent = 0;
+        // the bytes waiting, to the end of the ring, then from its start
         while self.len > 0 {
-            let Some(&b) = self.bytes.get(self.head) else {
-                break;
-            };
-            match port.write(b) {
-                Ok(()) => {
-                    self.head = if self.head + 1 == N { 0 } else { self.head + 1 };
-                    self.len -= 1;
-                    sent += 1;
-                }
+            let end = (self.head + self.len).min(N);
+            let run = self.bytes.get(self.head..end).unwrap_or(&[]);
+            let mut n = 0;
+            for &b in run {
                 // WouldBlock or a port error: try again on the next poll; nothing is lost.
-                Err(_) => break,
+                if port.write(b).is_err() {
+                    break;
+                }
+                n += 1;
+            }
+            let whole = n == run.len() && n > 0;
+            self.head = (self.head + n) % N;
+            self.len -= n;
+            sent += n;
+            if !whole {
+                break;
             }
         }
         sent
@@ -149,6 +155,44 @@ mod tests {
         assert_eq!(q.drain(&mut port), 7);
         assert!(q.is_empty());
         port.done();
+    }
+
+    #[test]
+    fn frames_wrap_around_the_ring() {
+        let mut q: TxQueue<8> = TxQueue::new();
+        assert!(q.push_frame(&[1, 2, 3, 4, 5, 0]));
+        let mut port = Takes(5, std::vec::Vec::new());
+        assert_eq!(q.drain(&mut port), 5);
+        assert_eq!(q.drain(&mut port), 0, "a busy port");
+        assert_eq!(q.len(), 1);
+        // the next frame wraps: 2 bytes at the end of the ring, 4 at its start
+        assert!(q.push_frame(&[6, 7, 8, 9, 10, 0]));
+        assert!(!q.push_frame(&[11, 0]), "full");
+        port.0 = 100;
+        assert_eq!(q.drain(&mut port), 7);
+        assert!(q.is_empty());
+        assert_eq!(port.1, [1, 2, 3, 4, 5, 0, 6, 7, 8, 9, 10, 0]);
+    }
+
+    /// A port that takes `.0` more bytes (into `.1`), then would block.
+    struct Takes(usize, std::vec::Vec<u8>);
+
+    impl embedded_hal_nb::serial::ErrorType for Takes {
+        type Error = core::convert::Infallible;
+    }
+
+    impl Write<u8> for Takes {
+        fn write(&mut self, b: u8) -> nb::Result<(), Self::Error> {
+            if self.0 == 0 {
+                return Err(nb::Error::WouldBlock);
+            }
+            self.0 -= 1;
+            self.1.push(b);
+            Ok(())
+        }
+        fn flush(&mut self) -> nb::Result<(), Self::Error> {
+            Ok(())
+        }
     }
 
     #[test]

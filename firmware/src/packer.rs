@@ -673,7 +673,12 @@ impl<const C: usize> Packer<C> {
             && self.replay.is_none()
             && self.replays.is_empty()
             && now_us.saturating_sub(self.last_housekeeping_us) < self.cfg.housekeeping_every_us
-            && self.groups_quiet == Some((self.frontier, self.group_sent, self.cfg.sample_rate_hz))
+            && self.groups_quiet.is_some_and(|(f, g, r)| {
+                // (field by field: a whole-array compare is a call to memcmp)
+                f == self.frontier
+                    && r == self.cfg.sample_rate_hz
+                    && g.iter().zip(&self.group_sent).all(|(a, b)| a == b)
+            })
             && lock.lock(|s| s.is_armed() && !s.has_block() && !s.has_event())
     }
 

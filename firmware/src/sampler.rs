@@ -65,6 +65,54 @@ pub(crate) struct GroupRun {
     pub(crate) saturated: u32,
 }
 
+/// [`Rate::tick_of`] for k, k + 1, …: the tick `ceil(k·r0/rg)` and `tick·rg − k·r0`, stepped
+/// by the quotient and remainder of `r0/rg` (exact while the tick fits a `u64`; `tick_of`
+/// saturates at `u32::MAX`, and every tick at or past it ends a gather alike).
+struct TickStepper {
+    tick: u64,
+    /// tick·rg − k·r0, in 0..rg
+    rem: u64,
+    step: u64,
+    step_rem: u64,
+    hz: u64,
+}
+
+impl TickStepper {
+    fn new(rate: Rate, k: u64) -> Self {
+        let (base, hz) = (u64::from(rate.base), u64::from(rate.hz));
+        if rate.hz == rate.base || rate.hz == 0 {
+            // one sample a tick
+            return TickStepper {
+                tick: u64::from(rate.tick_of(k)),
+                rem: 0,
+                step: 1,
+                step_rem: 0,
+                hz: 1,
+            };
+        }
+        let tick = u64::from(rate.tick_of(k));
+        TickStepper {
+            tick,
+            rem: (tick * hz).saturating_sub(k.saturating_mul(base)),
+            step: base / hz,
+            step_rem: base % hz,
+            hz,
+        }
+    }
+
+    #[inline(always)]
+    fn step(&mut self) {
+        // tick·rg − (k + 1)·r0 = rem − r0: the quotient's steps, and one more while below 0
+        self.tick += self.step;
+        if self.rem >= self.step_rem {
+            self.rem -= self.step_rem;
+        } else {
+            self.tick += 1;
+            self.rem = self.rem + self.hz - self.step_rem;
+        }
+    }
+}
+
 /// The sampler's part of the core's counters (the packer keeps the rest; `Packer::counters`
 /// gives the whole).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -255,7 +303,8 @@ impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Sampler<'r, S, C, R
         // than 2³¹, where the wrapping difference below reads "not missed" too.
         let k = self.next.wrapping_sub(self.t0_index);
         if k < u32::MAX / 2
-            && elapsed.saturating_mul(u64::from(self.rate_hz)) < (u64::from(k) + 1) * 1_000_000
+            && let Ok(e) = u32::try_from(elapsed)
+            && u64::from(e) * u64::from(self.rate_hz) < (u64::from(k) + 1) * 1_000_000
         {
             return 0;
         }
@@ -377,12 +426,27 @@ impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Sampler<'r, S, C, R
             first_tick: from,
             saturated: 0,
         };
+        // the group's channels with their saturation counts, looked up once
+        let mut cols = [(0usize, u16::MAX); MAX_CHANNELS];
+        for (slot, &c) in cols.iter_mut().zip(channels) {
+            let c = usize::from(c);
+            *slot = (c, self.saturation.get(c).copied().unwrap_or(u16::MAX));
+        }
+        let cols = cols.get(..width).unwrap_or(&[]);
+        // the tick of sample k, ceil(k·r0/rg), kept as a quotient and remainder and stepped
+        // (no division a sample)
+        let mut ticks = TickStepper::new(rate, k);
         loop {
-            let tick = rate.tick_of(k);
-            if tick >= end || run.sets >= max {
-                run.next = if run.sets >= max { tick } else { end.max(from) };
+            let tick = ticks.tick;
+            if tick >= u64::from(end) || run.sets >= max {
+                run.next = if run.sets >= max {
+                    u32::try_from(tick).unwrap_or(u32::MAX)
+                } else {
+                    end.max(from)
+                };
                 break;
             }
+            let tick = tick as u32;
             match self.record.get(tick) {
                 Some(set) => {
                     if run.sets == 0 {
@@ -390,16 +454,12 @@ impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Sampler<'r, S, C, R
                         run.first_tick = tick;
                     }
                     let base = run.sets * width;
-                    for (j, &c) in channels.iter().enumerate() {
-                        let v = set.get(usize::from(c)).copied().unwrap_or(0);
-                        if let Some(o) = out.get_mut(base + j) {
+                    let mut o = out.get_mut(base..).unwrap_or(&mut []).iter_mut();
+                    for (j, &(c, sat)) in cols.iter().enumerate() {
+                        let v = set.get(c).copied().unwrap_or(0);
+                        if let Some(o) = o.next() {
                             *o = v;
                         }
-                        let sat = self
-                            .saturation
-                            .get(usize::from(c))
-                            .copied()
-                            .unwrap_or(u16::MAX);
                         if v.unsigned_abs() >= sat {
                             run.saturated |= 1 << j;
                         }
@@ -413,6 +473,7 @@ impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Sampler<'r, S, C, R
                 }
             }
             k += 1;
+            ticks.step();
         }
         run
     }

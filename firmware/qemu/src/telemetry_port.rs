@@ -14,10 +14,11 @@ pub fn init() {
 pub struct TelemetryPort {
     bps: u64,
     from: u64,
-    sent: u64,
     /// bytes allowed by the last look at the clock (looked at again only when used up, so
     /// the throttle costs a compare per byte, not a 64-bit division)
     allowed: u64,
+    /// of those, not yet sent
+    left: u32,
 }
 
 impl TelemetryPort {
@@ -26,8 +27,8 @@ impl TelemetryPort {
         TelemetryPort {
             bps,
             from,
-            sent: 0,
             allowed: 0,
+            left: 0,
         }
     }
 
@@ -40,6 +41,16 @@ impl TelemetryPort {
     pub fn read(&mut self) -> Option<u8> {
         TEL.read()
     }
+
+    /// Look at the clock: the bytes allowed since.
+    #[inline(never)]
+    fn refill(&mut self) {
+        let sent = self.allowed - u64::from(self.left);
+        let allowed = now_ticks().saturating_sub(self.from) * self.bps / PCLK;
+        self.allowed = allowed.max(sent);
+        self.left = u32::try_from(self.allowed - sent).unwrap_or(u32::MAX);
+        self.allowed = sent + u64::from(self.left);
+    }
 }
 
 impl embedded_hal_nb::serial::ErrorType for TelemetryPort {
@@ -47,17 +58,20 @@ impl embedded_hal_nb::serial::ErrorType for TelemetryPort {
 }
 
 impl embedded_hal_nb::serial::Write<u8> for TelemetryPort {
+    #[inline(always)]
     fn write(&mut self, b: u8) -> nb::Result<(), Self::Error> {
-        if self.bps > 0 && self.sent >= self.allowed {
-            self.allowed = now_ticks().saturating_sub(self.from) * self.bps / PCLK;
-            if self.sent >= self.allowed {
+        if self.bps > 0 && self.left == 0 {
+            self.refill();
+            if self.left == 0 {
                 return Err(nb::Error::WouldBlock);
             }
         }
         if !TEL.try_write(b) {
             return Err(nb::Error::WouldBlock);
         }
-        self.sent += 1;
+        if self.bps > 0 {
+            self.left -= 1;
+        }
         Ok(())
     }
     fn flush(&mut self) -> nb::Result<(), Self::Error> {

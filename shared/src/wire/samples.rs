@@ -192,16 +192,18 @@ pub fn encode(
 /// stack buffer of this size).
 pub const MAX_SETS: usize = 256;
 
-/// MSB-first bit writer built for speed: a 64-bit accumulator holding fewer than 32 pending
-/// bits, written out 32 bits (four bytes, big-endian) at a time. Never fails mid-way: bytes
-/// past the end of the buffer are not written and [`Self::finish`] says so.
+/// MSB-first bit writer built for speed: a 32-bit accumulator, its pending bits left-aligned,
+/// written out 32 bits (four bytes, big-endian) at a time. Never fails mid-way: bytes past the
+/// end of the buffer are not written and [`Self::finish`] says so. (Kept by value in the
+/// encoder's loops, so that it lives in registers.)
 struct WordWriter<'a> {
     out: &'a mut [u8],
     /// bytes completed (written, or counted past the end)
     pos: usize,
-    /// pending bits: the low `held` bits (above them, bits already written)
-    acc: u64,
-    held: u32,
+    /// pending bits, from bit 31 down
+    acc: u32,
+    /// free bits below them (1 to 32)
+    free: u32,
     /// a byte fell past the end of `out`
     full: bool,
 }
@@ -212,7 +214,7 @@ impl<'a> WordWriter<'a> {
             out,
             pos: 0,
             acc: 0,
-            held: 0,
+            free: 32,
             full: false,
         }
     }
@@ -220,11 +222,17 @@ impl<'a> WordWriter<'a> {
     /// Write the `n` (≤ 32) bits of `v` (`v < 2^n`).
     #[inline(always)]
     fn put(&mut self, v: u32, n: u32) {
-        self.acc = (self.acc << n) | u64::from(v);
-        self.held += n;
-        if self.held >= 32 {
-            self.held -= 32;
-            self.word((self.acc >> self.held) as u32);
+        if n < self.free {
+            self.free -= n;
+            // (a shift by 32 only for n = 0, v = 0)
+            self.acc |= v.wrapping_shl(self.free);
+        } else {
+            // the word fills: `over` bits (fewer than 32) go to the next
+            let over = n - self.free;
+            let w = self.acc | (v >> over);
+            self.free = 32 - over;
+            self.acc = v.checked_shl(self.free).unwrap_or(0);
+            self.word(w);
         }
     }
 
@@ -236,39 +244,28 @@ impl<'a> WordWriter<'a> {
             .and_then(|s| s.first_chunk_mut::<4>())
         {
             Some(d) => *d = w.to_be_bytes(),
-            None => self.tail(w),
+            None => self.full |= tail(self.out, self.pos, w),
         }
         self.pos += 4;
-    }
-
-    /// A word at the end of the buffer: the bytes that fit.
-    #[inline(never)]
-    fn tail(&mut self, w: u32) {
-        for (i, b) in w.to_be_bytes().into_iter().enumerate() {
-            match self.out.get_mut(self.pos + i) {
-                Some(d) => *d = b,
-                None => self.full = true,
-            }
-        }
     }
 
     /// Pad to a byte boundary with zeros.
     #[inline(always)]
     fn align(&mut self) {
-        let pad = self.held.wrapping_neg() & 7;
+        let pad = self.free & 7;
         self.put(0, pad);
     }
 
     /// Align, write out what is pending; the bytes written, or `BufferFull`.
     fn finish(mut self) -> Result<usize, WireError> {
         self.align();
-        while self.held >= 8 {
-            self.held -= 8;
-            let b = (self.acc >> self.held) as u8;
+        let mut acc = self.acc;
+        for _ in 0..(32 - self.free) / 8 {
             match self.out.get_mut(self.pos) {
-                Some(d) => *d = b,
+                Some(d) => *d = (acc >> 24) as u8,
                 None => self.full = true,
             }
+            acc <<= 8;
             self.pos += 1;
         }
         if self.full {
@@ -279,14 +276,52 @@ impl<'a> WordWriter<'a> {
     }
 }
 
+/// A word at the end of the buffer: the bytes that fit; whether some did not.
+#[inline(never)]
+fn tail(out: &mut [u8], pos: usize, w: u32) -> bool {
+    let mut full = false;
+    for (i, b) in w.to_be_bytes().into_iter().enumerate() {
+        match out.get_mut(pos + i) {
+            Some(d) => *d = b,
+            None => full = true,
+        }
+    }
+    full
+}
+
+/// The order-`P` zig-zag residuals of `column` from its sample `P` on, into `out`; how many.
+#[inline(always)]
+fn residuals<const P: usize>(column: impl Iterator<Item = i32>, out: &mut [u32]) -> u32 {
+    let (mut x1, mut x2, mut x3) = (0i32, 0i32, 0i32);
+    let mut m = 0;
+    let mut slots = out.iter_mut();
+    for (n, x) in column.enumerate() {
+        if n >= P {
+            let r = match P {
+                0 => x,
+                1 => x - x1,
+                2 => x - 2 * x1 + x2,
+                _ => x - 3 * x1 + 3 * x2 - x3,
+            };
+            if let Some(slot) = slots.next() {
+                *slot = zigzag(r);
+                m += 1;
+            }
+        }
+        (x1, x2, x3) = (x, x1, x2);
+    }
+    m
+}
+
 /// The Rice encoding (`docs/wire-format.md` §5), built for speed and byte-identical to the
 /// straightforward encoder (`reference`, in the tests): per channel one pass over its samples
 /// for the four orders' sums of |residual| (the residuals of orders 1–3 as running
-/// differences), one pass that computes the chosen order's zig-zag residuals once, keeps them
-/// and costs the Rice parameters from their sums of `u >> k` (residual by residual only when an
-/// escape may occur), and one pass that writes them through a 32-bit-at-a-time bit writer.
+/// differences), one that computes the chosen order's zig-zag residuals once and keeps them,
+/// one over those for the sums of `u >> k` that cost the candidate Rice parameters (residual
+/// by residual only when an escape may occur), and one that writes them through a
+/// 32-bit-at-a-time bit writer.
 fn encode_rice(samples: &[i16], channels: usize, out: &mut [u8]) -> Result<usize, WireError> {
-    let sets = samples.len() / channels;
+    let sets = samples.len() / channels.max(1);
     if sets > MAX_SETS {
         return Err(WireError::BadBlock);
     }
@@ -326,8 +361,16 @@ fn encode_rice(samples: &[i16], channels: usize, out: &mut [u8]) -> Result<usize
                 p = q;
             }
         }
-        // 2. The order-p residuals, zig-zagged, kept; the Rice parameter k ≈ log2(mean) and
-        //    its neighbours costed from Σ(u >> k), verbatim if nothing beats 16 bits a sample.
+        // 2. The order-p residuals, zig-zagged, kept.
+        let m = match p {
+            0 => residuals::<0>(column(), &mut zz),
+            1 => residuals::<1>(column(), &mut zz),
+            2 => residuals::<2>(column(), &mut zz),
+            _ => residuals::<3>(column(), &mut zz),
+        };
+        let kept = zz.get(..m as usize).unwrap_or(&[]);
+        // 3. The Rice parameter: k ≈ log2(mean zig-zag residual) and its neighbours, costed
+        //    from Σ(u >> k); verbatim if nothing beats 16 bits a sample.
         let count = sets.saturating_sub(p).max(1) as u32;
         let mean = (2 * sums.get(p).copied().unwrap_or(0))
             .checked_div(count)
@@ -340,32 +383,13 @@ fn encode_rice(samples: &[i16], channels: usize, out: &mut [u8]) -> Result<usize
         let k_lo = guess.saturating_sub(1);
         let k_hi = (guess + 1).min(u32::from(MAX_K));
         let (mut q0, mut q1, mut q2, mut umax) = (0u32, 0u32, 0u32, 0u32);
-        let mut m = 0u32;
-        {
-            let (mut x1, mut x2, mut x3) = (0i32, 0i32, 0i32);
-            let mut slots = zz.iter_mut();
-            for (n, x) in column().enumerate() {
-                if n >= p {
-                    let r = match p {
-                        0 => x,
-                        1 => x - x1,
-                        2 => x - 2 * x1 + x2,
-                        _ => x - 3 * x1 + 3 * x2 - x3,
-                    };
-                    let u = zigzag(r);
-                    if let Some(slot) = slots.next() {
-                        *slot = u;
-                    }
-                    q0 += u >> k_lo;
-                    q1 += u >> (k_lo + 1);
-                    q2 += u >> (k_lo + 2);
-                    umax = umax.max(u);
-                    m += 1;
-                }
-                (x1, x2, x3) = (x, x1, x2);
-            }
+        for &u in kept {
+            let v = u >> k_lo;
+            q0 += v;
+            q1 += v >> 1;
+            q2 += v >> 2;
+            umax = umax.max(u);
         }
-        let kept = zz.get(..m as usize).unwrap_or(&[]);
         let mut best: (u32, u32) = ((sets as u32) * 16, u32::from(VERBATIM));
         for (i, k) in (k_lo..=k_hi).enumerate() {
             let rice = if (umax >> k) < ESCAPE {
@@ -384,7 +408,7 @@ fn encode_rice(samples: &[i16], channels: usize, out: &mut [u8]) -> Result<usize
             }
         }
         let k = best.1;
-        // 3. Write.
+        // 4. Write.
         w.align();
         if k == u32::from(VERBATIM) {
             w.put(u32::from(VERBATIM), 8);
