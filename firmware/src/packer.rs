@@ -662,6 +662,35 @@ impl<const C: usize> Packer<C> {
         self.counters.bytes_sent = self.counters.bytes_sent.wrapping_add(sent as u32);
     }
 
+    /// Until when polls have nothing to do while the sampler stays armed and hands over no
+    /// block or event ([`Sampler::has_output`]) and no uplink byte arrives: the time the next
+    /// self-description or housekeeping is due, µs (`None`: poll at every tick — bytes wait
+    /// for the link, events, a replay, a group's block, or the groups not yet looked at). A
+    /// board's sample interrupt need not wake the main loop before then.
+    pub fn quiet_until_us(&self) -> Option<u64> {
+        let quiet = self.tx.is_empty()
+            && self.events.is_empty()
+            && self.replay.is_none()
+            && self.replays.is_empty()
+            && self.groups_quiet_now();
+        quiet.then(|| {
+            self.next_description_us.min(
+                self.last_housekeeping_us
+                    .saturating_add(self.cfg.housekeeping_every_us),
+            )
+        })
+    }
+
+    /// Whether the groups ≥ 1 are as they were when each last had less than a block to send.
+    fn groups_quiet_now(&self) -> bool {
+        self.groups_quiet.is_some_and(|(f, g, r)| {
+            // (field by field: a whole-array compare is a call to memcmp)
+            f == self.frontier
+                && r == self.cfg.sample_rate_hz
+                && g.iter().zip(&self.group_sent).all(|(a, b)| a == b)
+        })
+    }
+
     /// Whether a poll at `now_us` would do nothing but send (see [`Packer::poll`]).
     fn nothing_due<'r, S, L, const R: usize>(&self, now_us: u64, lock: &mut L) -> bool
     where
@@ -673,12 +702,7 @@ impl<const C: usize> Packer<C> {
             && self.replay.is_none()
             && self.replays.is_empty()
             && now_us.saturating_sub(self.last_housekeeping_us) < self.cfg.housekeeping_every_us
-            && self.groups_quiet.is_some_and(|(f, g, r)| {
-                // (field by field: a whole-array compare is a call to memcmp)
-                f == self.frontier
-                    && r == self.cfg.sample_rate_hz
-                    && g.iter().zip(&self.group_sent).all(|(a, b)| a == b)
-            })
+            && self.groups_quiet_now()
             && lock.lock(|s| s.is_armed() && !s.has_block() && !s.has_event())
     }
 

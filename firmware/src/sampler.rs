@@ -384,6 +384,12 @@ impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Sampler<'r, S, C, R
         !self.ready.is_empty()
     }
 
+    /// Whether a finished block or an event waits for the packer (a board's sample interrupt
+    /// wakes the main loop for it: [`crate::packer::Packer::quiet_until_us`]).
+    pub fn has_output(&self) -> bool {
+        self.has_block() || self.has_event()
+    }
+
     /// Whether an event waits for the packer.
     pub(crate) fn has_event(&self) -> bool {
         !self.events.is_empty()

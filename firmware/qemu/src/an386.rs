@@ -115,6 +115,12 @@ impl Uart {
         while !self.try_write(b) {}
     }
 
+    /// Whether a received byte is waiting.
+    pub fn has_byte(self) -> bool {
+        // SAFETY: as above; STATE bit 1 = RX buffer full.
+        unsafe { read_volatile(self.reg(Self::STATE)) & 2 != 0 }
+    }
+
     /// A received byte, if one is waiting.
     pub fn read(self) -> Option<u8> {
         // SAFETY: as above; STATE bit 1 = RX buffer full.

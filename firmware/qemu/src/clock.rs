@@ -235,6 +235,23 @@ pub fn account_hil(t: u64) {
     });
 }
 
+/// While the main loop is quiet ([`Packer::quiet_until_us`]), the sample interrupt wakes it
+/// only from this time on, µs (or for a block, an event, the host's stop, an uplink byte);
+/// `None`: at every tick.
+///
+/// [`Packer::quiet_until_us`]: freedrop_firmware::packer::Packer::quiet_until_us
+static QUIET_UNTIL: Mutex<Cell<Option<u64>>> = Mutex::new(Cell::new(None));
+
+/// Set [`QUIET_UNTIL`].
+pub fn set_quiet_until(cs: CriticalSection<'_>, us: Option<u64>) {
+    QUIET_UNTIL.borrow(cs).set(us);
+}
+
+/// Whether a tick at `now_us` wakes the main loop, unless it has work waiting anyway.
+pub fn quiet_at(cs: CriticalSection<'_>, now_us: u64) -> bool {
+    QUIET_UNTIL.borrow(cs).get().is_some_and(|t| now_us < t)
+}
+
 /// End the main loop's idle wait (every interrupt that has work for it).
 pub fn wake() {
     WOKE.store(true, Ordering::Release);

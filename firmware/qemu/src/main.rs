@@ -160,12 +160,20 @@ extern "C" fn TIMER0_IRQ() {
     }
     // the next deadline, on the time base (a periodic reload alone would drift across the
     // stalls)
-    critical_section::with(|cs| {
-        let now = ticks(cs);
+    let wake = critical_section::with(|cs| {
+        let (now, now_us) = clock::ticks_us(cs);
         clock::schedule(cs, now);
+        // the main loop, if it has something to do (a quiet one would only look and idle)
+        let quiet = clock::quiet_at(cs, now_us)
+            && !shared.borrow_ref(cs).has_output()
+            && !FEED.borrow_ref(cs).stop
+            && !telemetry_port::uplink_waiting();
         clock::account_tick(cs, now.wrapping_sub(start));
+        !quiet
     });
-    clock::wake();
+    if wake {
+        clock::wake();
+    }
 }
 
 fn report(packer: &Packer<C>, shared: &'static Shared, armed_at: u64) -> Report {
@@ -251,6 +259,10 @@ fn main() -> ! {
         lock.lock(|s| s.arm(us(start)));
     }
     let mut stopped = false;
+    // two sample periods and a µs: the latest a woken main loop looks at the time after the
+    // tick that woke it
+    let margin = |rate: u32| 2 * (1_000_000 / u64::from(rate.max(1))) + 1;
+    let mut quiet_margin_us = margin(rate);
     loop {
         let (now, now_us) = critical_section::with(clock::ticks_us);
         let mut busy = false;
@@ -276,6 +288,7 @@ fn main() -> ! {
             });
         if new_rate != rate {
             rate = new_rate;
+            quiet_margin_us = margin(rate);
             clock::start_sampling(PCLK / u64::from(rate));
         }
         if armed && !stopped && next == 0 {
@@ -307,7 +320,18 @@ fn main() -> ! {
             cortex_m_semihosting::debug::exit(cortex_m_semihosting::debug::EXIT_SUCCESS);
         }
         if !busy && (packer.tx_pending() == 0 || link.is_throttled()) {
-            // idle until the next interrupt; the interrupts' own time is not idle time
+            // idle until an interrupt has work for the main loop (armed and quiet: a block, an
+            // event, an uplink byte, the host's messages, or the packer's next timer, woken
+            // two periods early so that no poll that would act is skipped); the interrupts'
+            // own time is not idle time
+            let quiet = if armed && !stopped {
+                packer
+                    .quiet_until_us()
+                    .map(|t| t.saturating_sub(quiet_margin_us))
+            } else {
+                None
+            };
+            critical_section::with(|cs| clock::set_quiet_until(cs, quiet));
             clock::idle();
         }
     }

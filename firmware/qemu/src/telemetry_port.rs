@@ -10,6 +10,11 @@ pub fn init() {
     TEL.init(false);
 }
 
+/// Whether an uplink byte waits (the sample interrupt looks, to wake the main loop).
+pub fn uplink_waiting() -> bool {
+    TEL.has_byte()
+}
+
 /// The telemetry port, throttled to `bps` bytes per second of target time (0: unthrottled).
 pub struct TelemetryPort {
     bps: u64,

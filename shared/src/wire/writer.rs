@@ -101,33 +101,49 @@ impl<'a> Cobs<'a> {
         self.run = 1;
     }
 
-    fn write(&mut self, mut data: &[u8]) {
-        while !data.is_empty() {
-            // at most 254 bytes a run
-            let room = usize::from(0xFF - self.run);
-            let chunk = data.get(..room).unwrap_or(data);
-            let nz = chunk.iter().position(|&b| b == 0).unwrap_or(chunk.len());
-            let run = chunk.get(..nz).unwrap_or(&[]);
-            match self.out.get_mut(self.pos..self.pos + nz) {
-                Some(d) => {
-                    for (d, &s) in d.iter_mut().zip(run) {
-                        *d = s;
-                    }
+    fn write(&mut self, data: &[u8]) {
+        // Where the output has room for all of `data` (and its code bytes), a run is copied
+        // until its zero or its 254th byte without a bounds check a byte.
+        let need = data.len() + data.len() / 254 + 1;
+        let Some(out) = self.out.get_mut(..self.pos.saturating_add(need)) else {
+            return self.write_slow(data);
+        };
+        let (mut pos, mut code_at, mut run) = (self.pos, self.code_at, self.run);
+        for &b in data {
+            if b != 0 {
+                if let Some(d) = out.get_mut(pos) {
+                    *d = b;
                 }
-                None => self.full = true,
-            }
-            self.pos += nz;
-            self.run += nz as u8;
-            if nz < chunk.len() {
-                // a zero: it ends the run
-                self.close();
-                data = data.get(nz + 1..).unwrap_or(&[]);
-            } else {
-                data = data.get(nz..).unwrap_or(&[]);
-                if self.run == 0xFF {
-                    self.close();
+                pos += 1;
+                run += 1;
+                if run != 0xFF {
+                    continue;
                 }
             }
+            // a zero, or a full run: its code byte; the next run starts here
+            if let Some(d) = out.get_mut(code_at) {
+                *d = run;
+            }
+            code_at = pos;
+            pos += 1;
+            run = 1;
+        }
+        (self.pos, self.code_at, self.run) = (pos, code_at, run);
+    }
+
+    /// [`Self::write`] near the end of the output: a byte at a time, what fits.
+    #[inline(never)]
+    fn write_slow(&mut self, data: &[u8]) {
+        for &b in data {
+            if b != 0 {
+                self.set(self.pos, b);
+                self.pos += 1;
+                self.run += 1;
+                if self.run != 0xFF {
+                    continue;
+                }
+            }
+            self.close();
         }
     }
 
@@ -143,10 +159,15 @@ impl<'a> Cobs<'a> {
     }
 }
 
+/// The CRC ([`CRC`]'s algorithm) with the slice-by-16 tables (16 KB of flash): about a
+/// third of the byte-at-a-time table's instructions on a sample frame's payload.
+static CRC16: crc::Crc<u32, crc::Table<16>> =
+    crc::Crc::<u32, crc::Table<16>>::new(&crc::CRC_32_ISO_HDLC);
+
 /// A frame being written: its body's bytes through the CRC and COBS.
 struct Writer<'a> {
     cobs: Cobs<'a>,
-    crc: crc::Digest<'static, u32>,
+    crc: crc::Digest<'static, u32, crc::Table<16>>,
 }
 
 impl Sink for Writer<'_> {
@@ -330,7 +351,7 @@ fn description(s: &mut impl Fields, d: &Description<'_>) {
 pub fn write_frame(frame: &Frame<'_>, out: &mut [u8]) -> Result<usize, WireError> {
     let mut w = Writer {
         cobs: Cobs::new(out),
-        crc: CRC.digest(),
+        crc: CRC16.digest(),
     };
     let mut head = Small::new();
     let (version, seq, time) = (frame.version, frame.seq, frame.time_us);
