@@ -65,7 +65,7 @@ impl<const C: usize, const R: usize> Record<C, R> {
         }
         let s = Self::slot(index);
         if let Some(d) = self.data.get_mut(s) {
-            *d = *set;
+            copy_set(d, set);
         }
         self.set_valid(s, true);
         self.next = index.wrapping_add(1);
@@ -93,6 +93,17 @@ impl<const C: usize, const R: usize> Record<C, R> {
     /// Index of the oldest set the ring can still hold (sets before it are gone).
     pub fn oldest_index(&self) -> u32 {
         self.next.saturating_sub(R as u32)
+    }
+}
+
+/// `*dst = *src`, element by element. (A compiler barrier in the loop keeps it from becoming
+/// a call to `memcpy`: in the size-optimised builds the generic `memcpy` takes about 70
+/// instructions for a nine-channel set, the loop about 20.)
+#[inline(always)]
+pub fn copy_set<const C: usize>(dst: &mut [i16; C], src: &[i16; C]) {
+    for (d, &s) in dst.iter_mut().zip(src) {
+        *d = s;
+        core::hint::black_box(());
     }
 }
 

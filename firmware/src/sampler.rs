@@ -439,6 +439,7 @@ impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Sampler<'r, S, C, R
             *slot = (c, self.saturation.get(c).copied().unwrap_or(u16::MAX));
         }
         let cols = cols.get(..width).unwrap_or(&[]);
+        let mut saturated = 0u32;
         // the tick of sample k, ceil(k·r0/rg), kept as a quotient and remainder and stepped
         // (no division a sample)
         let mut ticks = TickStepper::new(rate, k);
@@ -467,7 +468,7 @@ impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Sampler<'r, S, C, R
                             *o = v;
                         }
                         if v.unsigned_abs() >= sat {
-                            run.saturated |= 1 << j;
+                            saturated |= 1 << j;
                         }
                     }
                     run.sets += 1;
@@ -481,6 +482,7 @@ impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Sampler<'r, S, C, R
             k += 1;
             ticks.step();
         }
+        run.saturated = saturated;
         run
     }
 

@@ -43,7 +43,7 @@ use feed::{FEED, HIL, send, top_up};
 use freedrop_firmware::config::Config;
 use freedrop_firmware::layout::{nose_9, standard_9};
 use freedrop_firmware::packer::Packer;
-use freedrop_firmware::record::Record;
+use freedrop_firmware::record::{Record, copy_set};
 use freedrop_firmware::sampler::{Lock, Sampler};
 use freedrop_firmware::source::{Fault, SampleSource};
 use freedrop_shared::hil::{LayoutKind, MAX_BATCH, Report, ToHost};
@@ -60,7 +60,7 @@ struct Staged([i16; C]);
 
 impl SampleSource<C> for Staged {
     fn read(&mut self, out: &mut [i16; C]) -> Result<(), Fault> {
-        *out = self.0;
+        copy_set(out, &self.0);
         Ok(())
     }
 }
@@ -91,11 +91,13 @@ impl Lock<'static, Staged, C, R> for CsLock {
 #[unsafe(no_mangle)]
 extern "C" fn TIMER0_IRQ() {
     TIMER0.clear_interrupt();
-    let start = now_ticks();
-    let clock::Schedule {
+    let (start, start_us, clock::Schedule {
         deadline: due,
         period,
-    } = critical_section::with(clock::sample_schedule);
+    }) = critical_section::with(|cs| {
+        let (t, us) = clock::ticks_us(cs);
+        (t, us, clock::sample_schedule(cs))
+    });
     if start >= due + period / 2 {
         defmt::warn!(
             "tick {} ticks late (due {}, now {})",
@@ -109,10 +111,15 @@ extern "C" fn TIMER0_IRQ() {
     };
     let mut frozen = false;
     loop {
-        // one critical section from taking the set to sampling it
+        // one critical section from taking the set to sampling it (the time: the tick's
+        // start, or after waiting for the host, the time base's frozen time)
         let done = critical_section::with(|cs| {
             let mut s = shared.borrow_ref_mut(cs);
-            let (_, now) = clock::ticks_us(cs);
+            let now = if frozen {
+                clock::ticks_us(cs).1
+            } else {
+                start_us
+            };
             if !s.is_armed() {
                 s.tick(now);
                 return true;

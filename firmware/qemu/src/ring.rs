@@ -1,6 +1,7 @@
 //! The HIL sets held by index: a ring of [`RING`] slots, slot `i % RING` holding set `i` from
 //! when the HIL port receives it (in whatever order the host sends) until the sampler takes it.
 use crate::C;
+use freedrop_firmware::record::copy_set;
 
 /// Slots of the HIL set ring: more than the sets ever asked for ahead of the sampler.
 pub const RING: usize = 512;
@@ -61,7 +62,7 @@ impl Ring {
             return None;
         }
         *x = u32::MAX;
-        *out = *self.sets.get(k)?;
+        copy_set(out, self.sets.get(k)?);
         self.release.get(k).copied()
     }
 }

@@ -334,27 +334,33 @@ fn encode_rice(samples: &[i16], channels: usize, out: &mut [u8]) -> Result<usize
                 .map(move |s| s.get(c).map_or(0, |&v| i32::from(v)))
         };
         // 1. The order: the least sum of |residual| over n ≥ 3 (the first of equals).
-        let mut sums = [0u32; 4];
-        {
+        let sums = {
             let (mut x1, mut d1, mut e1) = (0i32, 0i32, 0i32);
-            let mut it = column();
-            for x in it.by_ref().take(3) {
+            // (by index with a stride: the iterator's state would not stay in registers)
+            let mut i = c;
+            for _ in 0..3 {
+                let Some(&v) = samples.get(i) else { break };
+                let x = i32::from(v);
                 let d = x - x1;
                 e1 = d - d1;
                 (x1, d1) = (x, d);
+                i += channels;
             }
-            let [s0, s1, s2, s3] = &mut sums;
-            for x in it {
+            let [mut s0, mut s1, mut s2, mut s3] = [0u32; 4];
+            while let Some(&v) = samples.get(i) {
+                let x = i32::from(v);
                 let d = x - x1;
                 let e = d - d1;
                 let f = e - e1;
-                *s0 += x.unsigned_abs();
-                *s1 += d.unsigned_abs();
-                *s2 += e.unsigned_abs();
-                *s3 += f.unsigned_abs();
+                s0 += x.unsigned_abs();
+                s1 += d.unsigned_abs();
+                s2 += e.unsigned_abs();
+                s3 += f.unsigned_abs();
                 (x1, d1, e1) = (x, d, e);
+                i += channels;
             }
-        }
+            [s0, s1, s2, s3]
+        };
         let mut p = 0usize;
         for (q, &s) in sums.iter().enumerate().skip(1) {
             if q <= sets && s < sums.get(p).copied().unwrap_or(u32::MAX) {

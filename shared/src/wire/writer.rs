@@ -109,7 +109,34 @@ impl<'a> Cobs<'a> {
             return self.write_slow(data);
         };
         let (mut pos, mut code_at, mut run) = (self.pos, self.code_at, self.run);
-        for &b in data {
+        let mut data = data;
+        loop {
+            // four bytes at a time while they hold no zero and the run has room for them
+            while let Some((w, rest)) = data.split_first_chunk::<4>() {
+                let v = u32::from_le_bytes(*w);
+                if (v.wrapping_sub(0x0101_0101) & !v & 0x8080_8080) != 0 || run > 0xFF - 4 {
+                    break;
+                }
+                if let Some(d) = out.get_mut(pos..).and_then(|d| d.first_chunk_mut::<4>()) {
+                    *d = *w;
+                }
+                pos += 4;
+                run += 4;
+                data = rest;
+                if run == 0xFF {
+                    if let Some(d) = out.get_mut(code_at) {
+                        *d = run;
+                    }
+                    code_at = pos;
+                    pos += 1;
+                    run = 1;
+                }
+            }
+            // then a byte
+            let Some((&b, rest)) = data.split_first() else {
+                break;
+            };
+            data = rest;
             if b != 0 {
                 if let Some(d) = out.get_mut(pos) {
                     *d = b;
