@@ -14,7 +14,8 @@
 //!   sets come from, and the tank's source built from the drivers), [`version`] (the
 //!   firmware's version, from Cargo); the counters are `freedrop_shared::counters`, which the
 //!   HIL report shares;
-//! - [`record`]: the RAM record of the drop;
+//! - [`record`]: the RAM record of the drop; [`events`]: the bounded event queues that count
+//!   what they refuse;
 //! - [`groups`]: the sensor groups the stream carries (the ADXL375 at its own rate) and the
 //!   group sampling rule;
 //! - [`link`]: whole-frame transmit queue and uplink receiver;
@@ -46,6 +47,7 @@ extern crate std;
 
 pub mod config;
 pub mod drivers;
+pub mod events;
 pub mod groups;
 pub mod layout;
 pub mod link;

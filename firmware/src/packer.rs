@@ -17,17 +17,18 @@ use crate::config::{
     Config, DESCRIPTION_ARMED_EVERY_US, DESCRIPTIONS_AFTER_DISARM, FRAME_BYTES, MAX_BLOCK,
     MAX_BLOCK_PAYLOAD, TX_BYTES,
 };
+use crate::events::{EventQueue, TimedEvent, VITAL_ROOM};
 use crate::groups::Plan;
 use crate::layout::Layout;
 use crate::link::{TxQueue, Uplink};
-use crate::sampler::{GroupRun, Lock, Sampler, TimedEvent};
+use crate::sampler::{GroupRun, Lock, Sampler};
 use crate::source::{Housekeeping, SampleSource};
 use crate::version::FIRMWARE;
 use embedded_hal_nb::serial::Write;
 use freedrop_shared::counters::Counters;
 use freedrop_shared::wire::{
-    self, Body, Command, Description, DescriptionId, Event, EventKind, Frame, MAX_CHANNELS,
-    MAX_GROUPS, SampleBlock, VERSION,
+    self, Body, Command, Description, DescriptionId, Event, EventKind, EventLoss, Frame,
+    MAX_CHANNELS, MAX_GROUPS, SampleBlock, VERSION,
 };
 use heapless::Deque;
 
@@ -64,6 +65,12 @@ struct Replay {
     missing: u64,
 }
 
+/// Events the replay log holds (the arming's first ones; later ones are counted, V3).
+pub const EVENTS_LOGGED: usize = 32;
+/// Events waiting to be sent: a replay starts a block only while a whole log and a
+/// ReplayDone fit on top of what waits, so replays never lose an event.
+pub const EVENTS_QUEUED: usize = EVENTS_LOGGED + 2 * VITAL_ROOM + 8;
+
 /// Most self-description copies waiting to go while disarmed (Describe commands beyond are
 /// dropped: the ground asks again).
 pub const MAX_DESCRIPTIONS_DUE: u8 = 64;
@@ -97,10 +104,11 @@ pub struct Packer<const C: usize> {
     plan: Plan,
     /// the self-description's identifier at the rate in force (computed once a change)
     description_id: DescriptionId,
-    /// events to send, oldest first
-    events: Deque<TimedEvent, 32>,
+    /// events to send, oldest first (room for a replay's whole log and its ReplayDone on top
+    /// of the live ones: `poll_replay`)
+    events: EventQueue<EVENTS_QUEUED>,
     /// the run's events, for replays
-    log: Deque<TimedEvent, 32>,
+    log: EventQueue<EVENTS_LOGGED>,
     tx: TxQueue<TX_BYTES>,
     uplink: Uplink,
     seq: u32,
@@ -143,8 +151,8 @@ impl<const C: usize> Packer<C> {
             cfg,
             plan,
             description_id: DescriptionId::default(),
-            events: Deque::new(),
-            log: Deque::new(),
+            events: EventQueue::new(),
+            log: EventQueue::new(),
             tx: TxQueue::new(),
             uplink: Uplink::new(),
             seq: 0,
@@ -230,6 +238,8 @@ impl<const C: usize> Packer<C> {
             dropped_frames: self.counters.dropped_frames,
             bytes_sent: self.counters.bytes_sent,
             commands: self.counters.commands,
+            events_lost: sampler.events_lost().wrapping_add(self.events.refused()),
+            events_unlogged: self.log.refused(),
         }
     }
 
@@ -412,6 +422,8 @@ impl<const C: usize> Packer<C> {
         if matches!(e.kind, EventKind::Armed) {
             // a new run: fresh log, counters and group positions, the description first
             self.log.clear();
+            self.log.reset_count();
+            self.events.reset_count();
             self.counters = PackerCounters::default();
             self.sampler_unsent = 0;
             self.next_description_us = 0;
@@ -425,17 +437,21 @@ impl<const C: usize> Packer<C> {
             // (the sampler's rate set directly, not by a command)
             self.set_rate(hz);
         }
-        if matches!(e.kind, EventKind::Disarmed) {
+        let mut te = te;
+        if let EventKind::Disarmed { lost } = e.kind {
             self.descriptions_due = self.schedule.after_disarm;
+            // V3: the sampler's count (made when it disarmed) and the packer's own
+            let sampler = lost.map_or(0, |l| l.events_lost);
+            te.event.kind = EventKind::Disarmed {
+                lost: Some(EventLoss {
+                    events_lost: sampler.wrapping_add(self.events.refused()),
+                    events_unlogged: self.log.refused(),
+                }),
+            };
         }
-        if self.log.is_full() {
-            self.log.pop_front();
-        }
-        let _ = self.log.push_back(te);
-        if self.events.is_full() {
-            self.events.pop_front();
-        }
-        let _ = self.events.push_back(te);
+        // (a full queue refuses and counts: `events`)
+        self.log.push(te);
+        self.events.push(te);
     }
 
     /// The sampler's events, into the send queue and the log.
@@ -645,6 +661,10 @@ impl<const C: usize> Packer<C> {
         L: Lock<'r, S, C, R>,
     {
         loop {
+            // room for the events a step re-sends (at most the whole log) and a ReplayDone
+            if self.events.len() + self.log.len() + 1 > EVENTS_QUEUED - VITAL_ROOM {
+                break;
+            }
             if self.replay.is_none() {
                 if self.replays.is_empty() {
                     break;
@@ -739,7 +759,7 @@ impl<const C: usize> Packer<C> {
                     replay: true,
                     ..event
                 };
-                let _ = self.events.push_back(TimedEvent { time_us, event });
+                self.events.push(TimedEvent { time_us, event });
             }
         }
     }
@@ -758,7 +778,7 @@ impl<const C: usize> Packer<C> {
                 missing: u32::try_from(missing).unwrap_or(u32::MAX),
             },
         };
-        let _ = self.events.push_back(TimedEvent {
+        self.events.push(TimedEvent {
             time_us: self.now_us,
             event,
         });

@@ -14,11 +14,13 @@
 //!
 //! [`Packer`]: crate::packer::Packer
 use crate::config::{Config, MAX_BLOCK};
+use crate::events::EventQueue;
+pub(crate) use crate::events::TimedEvent;
 use crate::groups::Rate;
 use crate::layout::Layout;
 use crate::record::Record;
 use crate::source::{Housekeeping, SampleSource};
-use freedrop_shared::wire::{Event, EventKind, MAX_CHANNELS};
+use freedrop_shared::wire::{Event, EventKind, EventLoss, MAX_CHANNELS, ReleaseSource};
 use heapless::Deque;
 
 /// Exclusive access to the sampler for a short closure: a critical section on a board.
@@ -39,13 +41,6 @@ pub(crate) struct BlockHead {
     pub(crate) first: u32,
     pub(crate) time_us: u64,
     pub(crate) len: usize,
-}
-
-/// An event and the time it happened, µs.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct TimedEvent {
-    pub(crate) time_us: u64,
-    pub(crate) event: Event,
 }
 
 /// A run of one group's consecutive recorded samples copied out ([`Sampler::gather`]).
@@ -95,7 +90,7 @@ pub struct Sampler<'r, S, const C: usize, const R: usize> {
     now_us: u64,
     block: BlockHead,
     ready: Deque<BlockHead, 8>,
-    events: Deque<TimedEvent, 16>,
+    events: EventQueue<16>,
     record: &'r mut Record<C, R>,
     counters: SamplerCounters,
 }
@@ -124,7 +119,7 @@ impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Sampler<'r, S, C, R
             now_us: 0,
             block: BlockHead::default(),
             ready: Deque::new(),
-            events: Deque::new(),
+            events: EventQueue::new(),
             record,
             counters: SamplerCounters::default(),
         }
@@ -177,22 +172,33 @@ impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Sampler<'r, S, C, R
         self.ready.clear();
         self.record.clear();
         self.counters = SamplerCounters::default();
+        self.events.reset_count();
         self.event(now_us, EventKind::Armed);
     }
 
     /// Stop sampling (the record is kept for replays); a Disarmed event says how many sets
-    /// were taken.
+    /// were taken and how many of the arming's events this queue refused (the packer adds
+    /// its own).
     pub fn disarm(&mut self) {
         if self.armed {
             self.finish_block();
             self.armed = false;
-            self.event(self.now_us, EventKind::Disarmed);
+            let lost = Some(EventLoss {
+                events_lost: self.events.refused(),
+                events_unlogged: 0,
+            });
+            self.event(self.now_us, EventKind::Disarmed { lost });
         }
     }
 
     /// The store released (burn-bolt or breakwire input): the t = 0 marker.
     pub fn release(&mut self, now_us: u64) {
-        self.event(now_us, EventKind::Release);
+        self.event(
+            now_us,
+            EventKind::Release {
+                source: ReleaseSource::Input,
+            },
+        );
     }
 
     /// A new sample rate, with a RateChanged event. The rate is constant within an arming:
@@ -221,10 +227,8 @@ impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Sampler<'r, S, C, R
             replay: false,
             kind,
         };
-        if self.events.is_full() {
-            self.events.pop_front();
-        }
-        let _ = self.events.push_back(TimedEvent {
+        // (a full queue refuses and counts it: the Disarmed event carries the count)
+        self.events.push(TimedEvent {
             time_us: now_us,
             event,
         });
@@ -324,6 +328,11 @@ impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Sampler<'r, S, C, R
     /// Whether a finished block waits for the packer.
     pub(crate) fn has_block(&self) -> bool {
         !self.ready.is_empty()
+    }
+
+    /// Events this arming's queue refused (the Disarmed event carries the count).
+    pub(crate) fn events_lost(&self) -> u32 {
+        self.events.refused()
     }
 
     /// The oldest event not yet taken.

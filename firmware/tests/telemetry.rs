@@ -12,11 +12,24 @@ use freedrop_firmware::packer::DescriptionSchedule;
 use freedrop_firmware::record::Record;
 use freedrop_firmware::source::{Fault, SampleSource};
 use freedrop_shared::wire::{
-    self, Body, Command, Decoded, DescriptionId, Encoding, Event, EventKind, VERSION,
+    self, Body, Command, Decoded, DescriptionId, Encoding, Event, EventKind, EventLoss,
+    ReleaseSource, VERSION,
 };
 use freedrop_tests::firmware::uplink;
 use freedrop_tests::{Link, Synthetic};
 use std::collections::BTreeMap;
+
+/// The release input's Release event.
+const RELEASE: EventKind = EventKind::Release {
+    source: ReleaseSource::Input,
+};
+/// A Disarmed event of an arming that lost no event.
+const DISARMED: EventKind = EventKind::Disarmed {
+    lost: Some(EventLoss {
+        events_lost: 0,
+        events_unlogged: 0,
+    }),
+};
 
 fn config(rate: u32, block_len: u16, encoding: Encoding) -> Config {
     freedrop_tests::firmware::config("TANK600-1/15", rate, block_len, encoding)
@@ -290,7 +303,7 @@ fn one_second_at_2000_per_second_count_for_count() {
         assert!(d.blocks.iter().all(|b| b.group == 0 && b.sets <= 50));
         check_values(&d, 42, 2000);
         assert_eq!(d.events[0].kind, EventKind::Armed);
-        assert!(d.kinds().contains(&EventKind::Release));
+        assert!(d.kinds().contains(&RELEASE));
         assert!(
             d.events.iter().all(|e| !e.replay),
             "live events are not replays"
@@ -298,7 +311,7 @@ fn one_second_at_2000_per_second_count_for_count() {
         assert!(d.events.contains(&Event {
             sample: 2000,
             replay: false,
-            kind: EventKind::Disarmed
+            kind: DISARMED
         }));
         assert!(d.description_frames >= 2);
         // sequence numbers: every frame, +1, no gaps on a clean link
@@ -425,7 +438,7 @@ fn replays_are_re_blocked_from_the_sample_asked_for_with_their_events_marked() {
     let release = decode(link.bytes())
         .events
         .into_iter()
-        .find(|e| e.kind == EventKind::Release)
+        .find(|e| e.kind == RELEASE)
         .unwrap();
     assert_eq!(release.sample, 51, "(released after tick 50)");
     // group 1 samples 7..107 (base ticks 22..335, the release at 51 among them), 16 a block
@@ -476,7 +489,7 @@ fn replays_are_re_blocked_from_the_sample_asked_for_with_their_events_marked() {
     assert!(events.contains(&Event {
         sample: 51,
         replay: true,
-        kind: EventKind::Release
+        kind: RELEASE
     }));
     assert!(
         !events.iter().any(|e| e.kind == EventKind::Armed),
@@ -647,7 +660,7 @@ fn set_rate_while_armed_disarms_sets_the_rate_and_arms_again() {
         .filter(|k| {
             matches!(
                 k,
-                EventKind::Armed | EventKind::Disarmed | EventKind::RateChanged { .. }
+                EventKind::Armed | EventKind::Disarmed { .. } | EventKind::RateChanged { .. }
             )
         })
         .collect();
@@ -655,16 +668,16 @@ fn set_rate_while_armed_disarms_sets_the_rate_and_arms_again() {
         restart,
         [
             EventKind::Armed,
-            EventKind::Disarmed,
+            DISARMED,
             EventKind::RateChanged { hz: 10_000 },
             EventKind::Armed,
-            EventKind::Disarmed
+            DISARMED
         ]
     );
     assert!(d.events.contains(&Event {
         sample: 120,
         replay: false,
-        kind: EventKind::Disarmed
+        kind: DISARMED
     }));
     // the first arming's 120 sets went out whole, under the 2,000 sets/s Description; the
     // second's 500 under the 10,000 one
@@ -829,7 +842,7 @@ fn run_204_at_10000_sets_per_second_bits_per_nominal_channel_sample() {
             let disarmed = d
                 .items
                 .iter()
-                .position(|i| matches!(i, Item::Event(e) if e.kind == EventKind::Disarmed))
+                .position(|i| matches!(i, Item::Event(e) if e.kind == DISARMED))
                 .unwrap();
             let sampling: usize = bytes
                 .split_inclusive(|&b| b == 0)
@@ -878,4 +891,133 @@ fn check_blocks_at_most_12_8_ms(d: &Decoded2) {
             b.sets
         );
     }
+}
+
+/// The Disarmed event's counts (V3) in a decoded stream: the live one.
+fn disarmed_loss(d: &Decoded2) -> EventLoss {
+    let lost: Vec<EventLoss> = d
+        .events
+        .iter()
+        .filter(|e| !e.replay)
+        .filter_map(|e| match e.kind {
+            EventKind::Disarmed { lost } => lost,
+            _ => None,
+        })
+        .collect();
+    assert_eq!(lost.len(), 1, "one live Disarmed with counts");
+    lost[0]
+}
+
+fn pongs(d: &Decoded2, replay: bool) -> std::collections::BTreeSet<u32> {
+    d.events
+        .iter()
+        .filter(|e| e.replay == replay)
+        .filter_map(|e| match e.kind {
+            EventKind::Pong { token } => Some(token),
+            _ => None,
+        })
+        .collect()
+}
+
+#[test]
+fn a_flood_of_events_in_the_interrupt_is_counted_exactly() {
+    // 100 pings between two polls: the sampler's queue (16, 4 kept for vital events) takes
+    // 12 of them; the Disarmed event counts the other 88, and nothing else is missing
+    let mut rec = record();
+    let mut t = synthetic(&mut rec, 5, 2000, 50, Encoding::Rice);
+    let mut link = Link::unlimited();
+    t.arm(0);
+    t.tick(0);
+    t.poll(0, &mut link);
+    for token in 0..100 {
+        command(&mut t, Command::Ping { token });
+    }
+    for i in 1..200u64 {
+        t.tick(i * 500);
+        t.poll(i * 500, &mut link);
+    }
+    t.disarm();
+    drain(&mut t, &mut link, 100_000);
+    let d = decode(link.bytes());
+    let got = pongs(&d, false);
+    let lost = disarmed_loss(&d);
+    assert_eq!(got.len(), 12);
+    assert_eq!(got, (0..12).collect(), "the oldest are kept, in order");
+    assert_eq!(lost.events_lost, 100 - got.len() as u32);
+    assert_eq!(lost.events_unlogged, 0);
+    assert_eq!(t.counters().events_lost, 88);
+    // the vital events all came through
+    assert!(d.kinds().contains(&EventKind::Armed));
+}
+
+#[test]
+fn a_flood_of_events_on_a_stalled_link_is_counted_exactly_and_the_log_too() {
+    // the link takes nothing: the transmit queue fills, then the packer's event queue; ten
+    // pings a poll never overflow the sampler's queue, so every loss is the packer's
+    let mut rec = record();
+    let mut t = synthetic(&mut rec, 6, 2000, 50, Encoding::Rice);
+    let mut link = Link::per_poll(0);
+    t.arm(0);
+    let (mut now, mut sent) = (0u64, 0u32);
+    for _ in 0..400 {
+        for _ in 0..10 {
+            t.tick(now);
+            now += 500;
+        }
+        for _ in 0..10 {
+            command(&mut t, Command::Ping { token: sent });
+            sent += 1;
+        }
+        t.poll(now, &mut link);
+    }
+    t.disarm();
+    link.unlimit();
+    // (`drain` stops when the transmit queue is empty: the events waiting behind it need
+    // more polls)
+    for k in 0..2000 {
+        t.poll(now + k * 100, &mut link);
+    }
+    now += 200_000;
+    let live = decode(link.bytes());
+    let got = pongs(&live, false);
+    let lost = disarmed_loss(&live);
+    assert!(lost.events_lost > 0, "the flood overflowed the send queue");
+    assert_eq!(
+        got.len() as u32 + lost.events_lost,
+        sent,
+        "what is missing is what is counted"
+    );
+    assert!(lost.events_unlogged > 0, "the flood overflowed the log");
+    // a replay of everything re-sends what the log holds: the pongs taken less those counted
+    let start = link.bytes().len();
+    command(
+        &mut t,
+        Command::Replay {
+            group: 0,
+            from: 0,
+            count: u32::MAX,
+            max_sets: 0,
+        },
+    );
+    for k in 0..5000 {
+        t.poll(now + k * 100, &mut link);
+    }
+    let again = decode(&link.bytes()[start..]);
+    let replayed = pongs(&again, true);
+    assert_eq!(replayed.len() as u32 + lost.events_unlogged, sent);
+    assert_eq!(
+        disarmed_loss(&Decoded2 {
+            events: again
+                .events
+                .iter()
+                .map(|e| Event {
+                    replay: false,
+                    ..*e
+                })
+                .collect(),
+            ..again
+        }),
+        lost,
+        "the replayed Disarmed carries the same counts"
+    );
 }

@@ -17,7 +17,7 @@
 use crate::deframe::{
     BAD_DESCRIPTION, Content, DeframeStats, DescriptionInfo, Good, Item, Reject, Samples, Skip,
 };
-use freedrop_shared::wire::{DescriptionId, EventKind};
+use freedrop_shared::wire::{DescriptionId, EventKind, EventLoss, ReleaseSource};
 use serde::Serialize;
 use std::collections::{BTreeMap, BTreeSet};
 
@@ -91,6 +91,8 @@ pub struct Segment {
     /// Base sets the firmware took in the epoch, from its Disarmed event (set on the epoch's
     /// last segment): samples up to there that never arrived are gaps too.
     pub ends_at: Option<u64>,
+    /// The event-loss counts of that Disarmed event (V3), where it carried them.
+    pub end_loss: Option<EventLoss>,
     /// Firmware time of each received group-0 block's first set, by its index, µs (the
     /// version-1 TIME rule only).
     block_times: BTreeMap<u64, u64>,
@@ -199,13 +201,14 @@ pub struct Assembly {
     stored_values: usize,
     by_key: BTreeMap<(u32, DescriptionId), usize>,
     event_keys: BTreeSet<(u32, u64, [u64; 5])>,
-    epoch_ends: BTreeMap<u32, u64>,
+    /// Per epoch, S12's end: the sample of the last Disarmed to arrive, and its loss counts.
+    epoch_ends: BTreeMap<u32, (u64, Option<EventLoss>)>,
     /// Per epoch, from its live sample frames: the arming instant they imply (time_us less
     /// first_sample samples) and the end of the last, firmware µs.
     epoch_spans: BTreeMap<u32, (f64, f64)>,
-    /// Per epoch: the index in `events` of its first Release received, and the smallest
-    /// Release index.
-    releases: BTreeMap<u32, (usize, u64)>,
+    /// Per epoch and Release source rank (S11: the input, the accelerometers, any other):
+    /// the index in `events` of the first such Release received, and their smallest index.
+    releases: BTreeMap<u32, [Option<(usize, u64)>; 3]>,
     current: Option<usize>,
     last: Option<(u32, u64)>,
     max_time_us: u64,
@@ -253,7 +256,7 @@ fn kind_key(k: &EventKind) -> [u64; 5] {
     }
     match *k {
         K::Armed => [0, 0, 0, 0, 0],
-        K::Release => [1, 0, 0, 0, 0],
+        K::Release { source } => [1, u(source.code()), 0, 0, 0],
         K::SensorFault { channel, code } => [2, u(channel), u(code), 0, 0],
         K::Overrun { missed } => [3, u(missed), 0, 0, 0],
         K::Housekeeping {
@@ -268,7 +271,8 @@ fn kind_key(k: &EventKind) -> [u64; 5] {
             count,
             missing,
         } => [7, u(group), u(from), u(count), u(missing)],
-        K::Disarmed => [8, 0, 0, 0, 0],
+        K::Disarmed { lost: None } => [8, 0, 0, 0, 0],
+        K::Disarmed { lost: Some(l) } => [8, 1, u(l.events_lost), u(l.events_unlogged), 0],
     }
 }
 
@@ -459,6 +463,7 @@ impl Assembly {
             unsent_reported: 0,
             starts_at_arm,
             ends_at: None,
+            end_loss: None,
             block_times: BTreeMap::new(),
         });
         let i = self.segments.len() - 1;
@@ -469,7 +474,7 @@ impl Assembly {
 
     /// The epoch's Disarmed count onto its last segment (S12).
     fn apply_end(&mut self, epoch: u32) {
-        let Some(&n) = self.epoch_ends.get(&epoch) else {
+        let Some(&(n, loss)) = self.epoch_ends.get(&epoch) else {
             return;
         };
         let last = self.segments.iter().rposition(|s| s.epoch == epoch);
@@ -479,6 +484,7 @@ impl Assembly {
             }
             let end = (Some(i) == last).then_some(n);
             s.ends_at = end;
+            s.end_loss = loss.filter(|_| end.is_some());
             let r0 = s.description.sample_rate_hz;
             for g in &mut s.groups {
                 g.ends_at = end.map(|n| group_count(n, g.rate_hz, r0));
@@ -702,8 +708,8 @@ impl Assembly {
             .and_then(|s| s.groups.first())
             .and_then(|g| g.last_index);
         let sample = unwrap(sample, last);
-        if kind == EventKind::Disarmed {
-            self.epoch_ends.insert(self.epoch, sample);
+        if let EventKind::Disarmed { lost } = kind {
+            self.epoch_ends.insert(self.epoch, (sample, lost));
             self.apply_end(self.epoch);
         }
         // a replay re-sends events: keep one of each (epoch, sample, kind with its fields)
@@ -720,10 +726,18 @@ impl Assembly {
             return;
         }
         self.event_keys.insert(key);
-        if kind == EventKind::Release {
+        if let EventKind::Release { source } = kind {
             let at = self.events.len();
-            let r = self.releases.entry(self.epoch).or_insert((at, sample));
-            r.1 = r.1.min(sample);
+            let rank = match source {
+                ReleaseSource::Input => 0,
+                ReleaseSource::Accelerometers => 1,
+                ReleaseSource::Other(_) => 2,
+            };
+            let ranks = self.releases.entry(self.epoch).or_default();
+            if let Some(r) = ranks.get_mut(rank) {
+                let r = r.get_or_insert((at, sample));
+                r.1 = r.1.min(sample);
+            }
         }
         self.events.push(EventRecord {
             epoch: self.epoch,
@@ -842,20 +856,27 @@ impl Assembly {
         Some((lo, hi - lo))
     }
 
-    /// The first release event of an epoch received, if any.
-    pub fn release(&self, epoch: u32) -> Option<&EventRecord> {
-        self.events.get(self.releases.get(&epoch)?.0)
+    /// The epoch's Releases of the first source rank S11 finds (the input, else the
+    /// accelerometers, else any other): the index of the first received, and the smallest
+    /// sample.
+    fn release_of(&self, epoch: u32) -> Option<(usize, u64)> {
+        self.releases.get(&epoch)?.iter().flatten().next().copied()
     }
 
-    /// R of S11: the base index of the epoch's first Release (the smallest index of the
-    /// Release events received in it).
+    /// The first release event of an epoch received, of the source S11 uses, if any.
+    pub fn release(&self, epoch: u32) -> Option<&EventRecord> {
+        self.events.get(self.release_of(epoch)?.0)
+    }
+
+    /// R of S11: the smallest base index of the epoch's Release events from the release
+    /// input; none: from the accelerometers; none: from any other source.
     pub fn release_sample(&self, epoch: u32) -> Option<u64> {
-        self.releases.get(&epoch).map(|r| r.1)
+        self.release_of(epoch).map(|r| r.1)
     }
 
     /// Whether the epoch's Disarmed event was received.
     pub fn disarmed(&self, epoch: u32) -> Option<u64> {
-        self.epoch_ends.get(&epoch).copied()
+        self.epoch_ends.get(&epoch).map(|e| e.0)
     }
 
     /// How long an epoch sampled as far as its live sample frames show, µs: from the arming

@@ -12,7 +12,7 @@ use crate::assemble::{Assembly, Dropped, GroupData, Loss, SampleGap, Segment};
 use crate::deframe::{
     BAD_DESCRIPTION, ChannelInfo, Content, Deframer, DescriptionInfo, Item, UnknownCounts,
 };
-use freedrop_shared::wire::EventKind;
+use freedrop_shared::wire::{EventKind, ReleaseSource};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::io::{Read, Write};
@@ -287,6 +287,9 @@ struct SegmentSummary {
     base: GroupStats,
     unsent_reported_by_firmware: u32,
     time_origin: String,
+    /// What saw the Release TIME counts from (S11): `input`, `accelerometers`, `Other(N)`;
+    /// null without one.
+    release_source: Option<String>,
     /// The self-description's channel table: part, kind, axis, location (ft from the cg,
     /// body axes), range and calibration of each column.
     channel_table: Vec<ChannelInfo>,
@@ -294,6 +297,10 @@ struct SegmentSummary {
     wire_version: u8,
     /// Base sets the firmware took in the epoch (its Disarmed event), if received.
     disarmed_sets: Option<u64>,
+    /// Events of the epoch the firmware could not queue for the link, and events it could
+    /// not keep for replays, as its Disarmed event counts them (V3); null without the counts.
+    events_lost: Option<u32>,
+    events_unlogged: Option<u32>,
     groups: Vec<GroupSummary>,
 }
 
@@ -791,9 +798,15 @@ pub fn write_outputs(
             } else {
                 "armed".into()
             },
+            release_source: a.release(seg.epoch).and_then(|e| match e.kind {
+                EventKind::Release { source } => Some(release_source_text(source)),
+                _ => None,
+            }),
             description_id: seg.description.id.to_string(),
             wire_version: seg.description.version,
             disarmed_sets: seg.ends_at,
+            events_lost: seg.end_loss.map(|l| l.events_lost),
+            events_unlogged: seg.end_loss.map(|l| l.events_unlogged),
             groups,
         });
     }
@@ -899,12 +912,36 @@ fn write_events(dir: &Path, a: &Assembly) -> Result<(), DecodeError> {
     write_file(dir, "events.csv", &bytes)
 }
 
+/// A Release source as link.json names it (O4).
+fn release_source_text(s: ReleaseSource) -> String {
+    match s {
+        ReleaseSource::Input => "input".into(),
+        ReleaseSource::Accelerometers => "accelerometers".into(),
+        ReleaseSource::Other(c) => format!("Other({c})"),
+    }
+}
+
 /// An event's name and detail as written in events.csv.
 pub fn event_text(k: &EventKind) -> (&'static str, String) {
     match *k {
         EventKind::Armed => ("ARMED", String::new()),
-        EventKind::Disarmed => ("DISARMED", String::new()),
-        EventKind::Release => ("RELEASE", String::new()),
+        EventKind::Disarmed { lost: None } => ("DISARMED", String::new()),
+        EventKind::Disarmed { lost: Some(l) } => (
+            "DISARMED",
+            format!(
+                "events lost {} unlogged {}",
+                l.events_lost, l.events_unlogged
+            ),
+        ),
+        EventKind::Release {
+            source: ReleaseSource::Input,
+        } => ("RELEASE", String::new()),
+        EventKind::Release {
+            source: ReleaseSource::Accelerometers,
+        } => ("RELEASE", "accelerometers".to_string()),
+        EventKind::Release {
+            source: ReleaseSource::Other(c),
+        } => ("RELEASE", format!("source {c}")),
         EventKind::SensorFault { channel, code } => {
             ("SENSOR_FAULT", format!("channel {channel} code {code}"))
         }
@@ -1057,6 +1094,32 @@ pub fn summary(source: &str, dir: &Path, d: &Deframer, asm: &Assembly) -> String
         }
     }
     text.push_str(&refused_descriptions(d, asm));
+    for (i, seg) in asm.segments.iter().enumerate() {
+        if let Some(l) = seg
+            .end_loss
+            .filter(|l| l.events_lost > 0 || l.events_unlogged > 0)
+        {
+            text.push_str(&format!(
+                "segment {}: the firmware lost {} event(s) of the arming (never sent) and could not keep {} for replays (its Disarmed event; link.json events_lost, events_unlogged)\n",
+                i + 1,
+                l.events_lost,
+                l.events_unlogged
+            ));
+        }
+        if let Some(e) = asm.release(seg.epoch)
+            && matches!(
+                e.kind,
+                EventKind::Release {
+                    source: ReleaseSource::Accelerometers
+                }
+            )
+        {
+            text.push_str(&format!(
+                "segment {}: TIME counts from the release the firmware found on its accelerometers (no Release from the release input arrived)\n",
+                i + 1
+            ));
+        }
+    }
     let u = &s.unknown;
     if u.total() > 0 || s.extended_frames > 0 {
         text.push_str(&format!(

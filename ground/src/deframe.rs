@@ -996,7 +996,12 @@ mod tests {
     #[test]
     fn the_first_piece_is_decoded() {
         let mut d = Deframer::new();
-        let a = wire_of(1, EventKind::Release);
+        let a = wire_of(
+            1,
+            EventKind::Release {
+                source: freedrop_shared::wire::ReleaseSource::Input,
+            },
+        );
         let items = d.push(&a);
         assert_eq!(goods(&items), vec![(0, 1)]);
         assert!(d.stats.rejected.is_empty());
@@ -1004,7 +1009,12 @@ mod tests {
 
     #[test]
     fn a_lost_delimiter_between_two_frames_recovers_both() {
-        let a = wire_of(1, EventKind::Release);
+        let a = wire_of(
+            1,
+            EventKind::Release {
+                source: freedrop_shared::wire::ReleaseSource::Input,
+            },
+        );
         let b = wire_of(2, EventKind::Overrun { missed: 300 });
         let mut s = wire_of(0, EventKind::Armed);
         let n0 = s.len() as u64;
@@ -1025,7 +1035,12 @@ mod tests {
 
     #[test]
     fn a_tail_is_recovered_after_garbage() {
-        let b = wire_of(2, EventKind::Release);
+        let b = wire_of(
+            2,
+            EventKind::Release {
+                source: freedrop_shared::wire::ReleaseSource::Input,
+            },
+        );
         let mut s = vec![0x00, 0x07, 0x33, 0x44];
         s.extend_from_slice(&b);
         let mut d = Deframer::new();
@@ -1041,7 +1056,7 @@ mod tests {
     fn a_cut_last_frame_without_delimiter_is_used() {
         let mut s = wire_of(0, EventKind::Armed);
         let n0 = s.len() as u64;
-        let b = wire_of(1, EventKind::Disarmed);
+        let b = wire_of(1, EventKind::Disarmed { lost: None });
         s.extend_from_slice(&b[..b.len() - 1]);
         let mut d = Deframer::new();
         let mut items = d.push(&s);
@@ -1081,14 +1096,26 @@ mod tests {
     fn the_result_does_not_depend_on_the_chunking() {
         // a long run without a delimiter (S5), a frame, garbage, frames run together
         let mut s = vec![0x5Au8; 3 * MAX_FRAME + 17];
-        s.extend(wire_of(1, EventKind::Release));
+        s.extend(wire_of(
+            1,
+            EventKind::Release {
+                source: freedrop_shared::wire::ReleaseSource::Input,
+            },
+        ));
         s.extend([0x03, 0x44, 0x00]);
         let mut two = wire_of(2, EventKind::Armed);
         let at = two.len() - 1;
-        two.extend(wire_of(3, EventKind::Disarmed));
+        two.extend(wire_of(3, EventKind::Disarmed { lost: None }));
         two[at] = 0x77;
         s.extend(two);
-        s.extend(&wire_of(4, EventKind::Release)[..5]);
+        s.extend(
+            &wire_of(
+                4,
+                EventKind::Release {
+                    source: freedrop_shared::wire::ReleaseSource::Input,
+                },
+            )[..5],
+        );
         let run = |step: usize| {
             let mut d = Deframer::new();
             let mut items = vec![];

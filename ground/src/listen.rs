@@ -239,7 +239,7 @@ pub fn listen(
                                 }
                             }
                             Content::Event {
-                                kind: EventKind::Release,
+                                kind: EventKind::Release { .. },
                                 ..
                             } => released = true,
                             Content::Event {
@@ -253,7 +253,7 @@ pub fn listen(
                                 replay_rounds = 0;
                             }
                             Content::Event {
-                                kind: EventKind::Disarmed,
+                                kind: EventKind::Disarmed { .. },
                                 ..
                             } => disarmed = true,
                             _ => {}

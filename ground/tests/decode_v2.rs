@@ -153,7 +153,14 @@ fn stream(sets: u32, release: u32, disarm: bool) -> (Vec<u8>, u32) {
     let mut seq = 2;
     for b in 0..sets.div_ceil(10) {
         if b * 10 == release {
-            s.extend(event(seq, release, EventKind::Release, false));
+            s.extend(event(
+                seq,
+                release,
+                EventKind::Release {
+                    source: freedrop_shared::wire::ReleaseSource::Input,
+                },
+                false,
+            ));
             seq += 1;
         }
         let n = (sets - b * 10).min(10) as u16;
@@ -161,7 +168,7 @@ fn stream(sets: u32, release: u32, disarm: bool) -> (Vec<u8>, u32) {
         seq += 1;
     }
     if disarm {
-        s.extend(event(seq, sets, EventKind::Disarmed, false));
+        s.extend(event(seq, sets, EventKind::Disarmed { lost: None }, false));
         seq += 1;
     }
     (s, seq)
@@ -311,7 +318,7 @@ fn a_replay_re_blocked_merges_per_sample() {
         }
         seq += 1; // block 2 (samples 20–29) lost
     }
-    s.extend(event(seq, 60, EventKind::Disarmed, false));
+    s.extend(event(seq, 60, EventKind::Disarmed { lost: None }, false));
     seq += 1;
     let (d0, live) = decode_bytes(&s);
     let plan = live.replay_plan(&d0.stats);
@@ -371,7 +378,7 @@ fn a_replayed_armed_whose_original_was_lost_is_kept() {
     for b in 0..3u32 {
         s.extend(block(2 + b, &d, 0, b * 10, 10, false));
     }
-    s.extend(event(5, 30, EventKind::Disarmed, false));
+    s.extend(event(5, 30, EventKind::Disarmed { lost: None }, false));
     s.extend(event(6, 0, EventKind::Armed, true));
     let (_, a) = decode_bytes(&s);
     assert_eq!(a.segments.len(), 1);
@@ -422,7 +429,12 @@ fn unknown_types_kinds_commands_and_encodings_are_skipped_and_counted() {
         }),
     ));
     s.extend(block(seq + 3, &d, 0, 40, 10, false));
-    s.extend(event(seq + 4, 50, EventKind::Disarmed, false));
+    s.extend(event(
+        seq + 4,
+        50,
+        EventKind::Disarmed { lost: None },
+        false,
+    ));
     let (df, a) = decode_bytes(&s);
     assert_eq!(df.stats.frames_bad, 0);
     assert!(
@@ -489,7 +501,7 @@ fn trailing_bytes_of_a_later_version_are_ignored_and_counted() {
     .to_vec();
     body2.extend_from_slice(&[0x01, 0x02, 0x03]);
     s.extend(raw_frame(&body2));
-    s.extend(event(5, 20, EventKind::Disarmed, false));
+    s.extend(event(5, 20, EventKind::Disarmed { lost: None }, false));
     let (df, a) = decode_bytes(&s);
     assert_eq!(df.stats.frames_bad, 0);
     assert_eq!(df.stats.extended_frames, 2);
@@ -633,7 +645,14 @@ fn a_multi_rate_capture_times_each_group_by_its_own_index() {
     let n = 2581u32;
     for first in (0..n).step_by(10) {
         if first == 2000 {
-            s.extend(event(seq, 2000, EventKind::Release, false));
+            s.extend(event(
+                seq,
+                2000,
+                EventKind::Release {
+                    source: freedrop_shared::wire::ReleaseSource::Input,
+                },
+                false,
+            ));
             seq += 1;
         }
         s.extend(block(seq, &d, 0, first, (n - first).min(10) as u16, false));
@@ -649,7 +668,7 @@ fn a_multi_rate_capture_times_each_group_by_its_own_index() {
         s.extend(block(seq, &d, 1, first, (n1 - first).min(4) as u16, false));
         seq += 1;
     }
-    s.extend(event(seq, n, EventKind::Disarmed, false));
+    s.extend(event(seq, n, EventKind::Disarmed { lost: None }, false));
     let (df, a) = decode_bytes(&s);
     assert_eq!(df.stats.frames_bad, 0);
     assert_eq!(a.segments.len(), 1);
@@ -876,9 +895,16 @@ fn write_fuzz_seeds() {
     multi.extend(event(1, 0, EventKind::Armed, false));
     multi.extend(block(2, &d, 0, 0, 10, false));
     multi.extend(block(3, &d, 1, 0, 4, false));
-    multi.extend(event(4, 5, EventKind::Release, false));
+    multi.extend(event(
+        4,
+        5,
+        EventKind::Release {
+            source: freedrop_shared::wire::ReleaseSource::Input,
+        },
+        false,
+    ));
     multi.extend(block(5, &d, 0, 10, 10, true));
-    multi.extend(event(6, 20, EventKind::Disarmed, false));
+    multi.extend(event(6, 20, EventKind::Disarmed { lost: None }, false));
     std::fs::write(dir.join("v2-multi.bin"), &multi).unwrap();
     let first_end = clean.iter().position(|&b| b == 0).unwrap() + 1;
     let mut late = clean[first_end..].to_vec();

@@ -270,7 +270,7 @@ pub fn drop_bytes(stream: &[u8]) -> usize {
                 wire::Frame {
                     body:
                         wire::Body::Event(wire::Event {
-                            kind: wire::EventKind::Disarmed,
+                            kind: wire::EventKind::Disarmed { .. },
                             ..
                         }),
                     ..

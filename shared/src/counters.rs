@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 
 /// What the firmware core counted since arming, for the summary and the benchmarks.
 ///
-/// On the HIL port these are the first seven fields of a [`crate::hil::Report`]: postcard
+/// On the HIL port these are the first nine fields of a [`crate::hil::Report`]: postcard
 /// writes a nested struct as its fields in order, so the bytes are those of the fields
 /// written one by one.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -24,4 +24,9 @@ pub struct Counters {
     pub bytes_sent: u32,
     /// Uplink commands carried out since arming.
     pub commands: u32,
+    /// Events never queued for the link since arming (refused by a full queue; wire format
+    /// V3).
+    pub events_lost: u32,
+    /// Events not kept in the replay log since arming.
+    pub events_unlogged: u32,
 }

@@ -12,7 +12,7 @@ use crate::wire::{Encoding, WireError, framing};
 use serde::{Deserialize, Serialize};
 
 /// The HIL protocol version this code writes and reads.
-pub const HIL_VERSION: u8 = 1;
+pub const HIL_VERSION: u8 = 2;
 /// Most sets in one [`ToTarget::Sets`] message.
 pub const MAX_BATCH: usize = 64;
 /// Largest HIL message on the wire (a raw 16-channel batch, framing included).
@@ -243,8 +243,8 @@ mod tests {
         let mut bad = buf;
         bad[1] ^= 0x10;
         assert!(decode::<ToTarget<'_>>(&mut bad[..n - 1]).is_err());
-        // version 2 with a valid CRC
-        let body = [2u8, 2];
+        // version 3 with a valid CRC
+        let body = [3u8, 2];
         let mut raw = [0u8; 6];
         raw[..2].copy_from_slice(&body);
         raw[2..].copy_from_slice(&CRC.checksum(&body).to_le_bytes());
@@ -252,7 +252,7 @@ mod tests {
         let m = cobs::encode(&raw, &mut enc);
         assert_eq!(
             decode::<ToTarget<'_>>(&mut enc[..m]),
-            Err(HilError::Version(2))
+            Err(HilError::Version(3))
         );
     }
 
@@ -268,6 +268,8 @@ mod tests {
                 dropped_frames: 5,
                 bytes_sent: 6,
                 commands: 7,
+                events_lost: 8,
+                events_unlogged: 13,
             },
             stalls: 300,
             elapsed_ns: 9,
@@ -277,18 +279,21 @@ mod tests {
         };
         let mut buf = [0u8; 128];
         let bytes = postcard::to_slice(&r, &mut buf).unwrap();
-        assert_eq!(bytes, [1, 2, 3, 4, 5, 6, 7, 0xAC, 0x02, 9, 10, 11, 12]);
+        assert_eq!(
+            bytes,
+            [1, 2, 3, 4, 5, 6, 7, 8, 13, 0xAC, 0x02, 9, 10, 11, 12]
+        );
     }
 
     proptest! {
-        /// The report's bytes are those of its twelve fields in a row, as before the counters
-        /// had their own type.
+        /// The report's bytes are those of its fourteen fields in a row (the counters are
+        /// written as their fields).
         #[test]
         fn the_report_is_written_as_its_flat_fields(
-            v in any::<[u32; 8]>(),
+            v in any::<[u32; 10]>(),
             ns in any::<[u64; 4]>(),
         ) {
-            let [sampled, missed, unsent, frames, dropped_frames, bytes_sent, commands, stalls] = v;
+            let [sampled, missed, unsent, frames, dropped_frames, bytes_sent, commands, events_lost, events_unlogged, stalls] = v;
             let [elapsed_ns, tick_ns, hil_ns, idle_ns] = ns;
             let counters = Counters {
                 sampled,
@@ -298,9 +303,11 @@ mod tests {
                 dropped_frames,
                 bytes_sent,
                 commands,
+                events_lost,
+                events_unlogged,
             };
             let r = Report { counters, stalls, elapsed_ns, tick_ns, hil_ns, idle_ns };
-            // the old layout: eight u32 and four u64 in a row (an array is written as a tuple)
+            // ten u32 and four u64 in a row (an array is written as a tuple)
             let flat = (v, ns);
             let (mut a, mut b) = ([0u8; 128], [0u8; 128]);
             prop_assert_eq!(

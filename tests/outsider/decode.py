@@ -341,8 +341,14 @@ def parse_body(body):
         e["kind"] = r.u32()
         k = e["kind"]
         fields = ()
-        if k in (0, 1, 8):
+        if k == 0:
             fields = ()
+        elif k == 1:
+            # V3: the source, appended; a body that ends after the kind is the input's (0)
+            fields = (r.u32(),) if v2 and r.remaining() > 0 else (0,)
+        elif k == 8:
+            # V3: events_lost, events_unlogged, appended together; absent: None
+            fields = (r.u32(), r.u32()) if v2 and r.remaining() > 0 else None
         elif k == 2:
             fields = (r.u8(), r.u8())
         elif k == 3:
@@ -689,6 +695,7 @@ class Decoder:
         self.events = []          # S14 recorded events
         self.event_keys = set()
         self.end = {}             # S12: epoch -> end n (the last Disarmed to arrive)
+        self.end_loss = {}        # V3: epoch -> the counts of that Disarmed (None: absent)
         self.extended_frames = 0
         self.unknown_frames = {"frame_type": {}, "event_kind": {}, "command": {},
                                "encoding": {}}
@@ -942,6 +949,7 @@ class Decoder:
             sample = x
         if kind == 8:
             self.end[ep] = sample  # S12: every Disarmed to arrive, the last wins
+            self.end_loss[ep] = e["fields"]  # V3: its counts (None: absent)
         key = (ep, sample, kind, e["fields"])
         if key in self.event_keys:
             return  # S14: a duplicate
@@ -1099,7 +1107,8 @@ def event_name_detail(ev):
     if k == 0:
         return "ARMED", ""
     if k == 1:
-        return "RELEASE", ""
+        src = f[0]
+        return "RELEASE", {0: "", 1: "accelerometers"}.get(src, "source %d" % src)
     if k == 2:
         return "SENSOR_FAULT", "channel %d code %d" % f
     if k == 3:
@@ -1120,7 +1129,9 @@ def event_name_detail(ev):
             s = "group %d " % g + s
         return "REPLAY_DONE", s
     if k == 8:
-        return "DISARMED", ""
+        if f is None:
+            return "DISARMED", ""
+        return "DISARMED", "events lost %d unlogged %d" % f
     raise ValueError(k)
 
 
@@ -1152,10 +1163,19 @@ def write_outputs(dec, dfr, source, outdir):
             return first_seg_of_epoch.get(ev["epoch"])
         return ev["seg_at_arrival"]
 
-    release_R = {}   # S11: smallest unwrapped Release sample of the epoch
-    release_first = {}  # A7: the first Release recorded in the epoch
+    # S11: the Releases of the epoch's best source rank: the input (0), else the
+    # accelerometers (1), else any other
+    def rank(ev):
+        return min(ev["fields"][0], 2)
+    best_rank = {}
     for ev in dec.events:
         if ev["kind"] == 1:
+            ep = ev["epoch"]
+            best_rank[ep] = min(best_rank.get(ep, 3), rank(ev))
+    release_R = {}   # S11: smallest unwrapped Release sample of the epoch (best rank)
+    release_first = {}  # A7: the first Release recorded in the epoch (best rank)
+    for ev in dec.events:
+        if ev["kind"] == 1 and rank(ev) == best_rank[ev["epoch"]]:
             r = release_R.get(ev["epoch"])
             if r is None or ev["sample"] < r:
                 release_R[ev["epoch"]] = ev["sample"]
@@ -1298,10 +1318,19 @@ def write_outputs(dec, dfr, source, outdir):
             sj[k] = g0[k]
         sj["unsent_reported_by_firmware"] = seg.unsent
         sj["time_origin"] = "release" if seg.epoch in release_R else "armed"  # S11
+        rel = release_first.get(seg.epoch)
+        if rel is None:
+            sj["release_source"] = None
+        else:
+            src = rel["fields"][0]
+            sj["release_source"] = {0: "input", 1: "accelerometers"}.get(src, "Other(%d)" % src)
         sj["channel_table"] = table
         sj["description_id"] = "%08x" % desc["id"]
         sj["wire_version"] = desc["version"]
         sj["disarmed_sets"] = dec.end[seg.epoch] if has_end else None
+        loss = dec.end_loss.get(seg.epoch) if has_end else None  # V3
+        sj["events_lost"] = loss[0] if loss is not None else None
+        sj["events_unlogged"] = loss[1] if loss is not None else None
         sj["groups"] = gjson
         seg_json.append(sj)
 

@@ -113,7 +113,14 @@ pub fn frames(bytes: &[u8]) -> Vec<(Vec<u8>, Kind)> {
                 Ok(Decoded::Frame { frame, .. }) => match frame.body {
                     Body::Description(_) => Kind::Description,
                     Body::Samples(s) => Kind::Samples(s.group, s.first_sample, s.sets),
-                    Body::Event(e) => Kind::Event(format!("{:?}", e.kind)),
+                    // the kind's name, without its fields
+                    Body::Event(e) => Kind::Event(
+                        format!("{:?}", e.kind)
+                            .split([' ', '{', '('])
+                            .next()
+                            .unwrap_or_default()
+                            .to_string(),
+                    ),
                     Body::Command(_) => Kind::Other,
                 },
                 _ => Kind::Other,

@@ -213,7 +213,7 @@ fn check(name: &str, dmg: &Damage, frames: &[(usize, usize)], by_seq: &BTreeMap<
         matches!(
             g.content,
             Content::Event {
-                kind: freedrop_shared::wire::EventKind::Disarmed,
+                kind: freedrop_shared::wire::EventKind::Disarmed { .. },
                 ..
             }
         )
@@ -282,7 +282,7 @@ fn a_5_ms_burst_of_garbage_at_release() {
             matches!(
                 g.content,
                 Content::Event {
-                    kind: freedrop_shared::wire::EventKind::Release,
+                    kind: freedrop_shared::wire::EventKind::Release { .. },
                     ..
                 }
             )

@@ -85,7 +85,9 @@ pub fn capture_described(sample_rate_hz: u32, qbbi_scale: f32) -> Vec<u8> {
                 Body::Event(Event {
                     sample: 30,
                     replay: false,
-                    kind: EventKind::Release,
+                    kind: EventKind::Release {
+                        source: freedrop_shared::wire::ReleaseSource::Input,
+                    },
                 }),
             ));
             seq += 1;
@@ -122,7 +124,7 @@ pub fn capture_described(sample_rate_hz: u32, qbbi_scale: f32) -> Vec<u8> {
         Body::Event(Event {
             sample: 100,
             replay: false,
-            kind: EventKind::Disarmed,
+            kind: EventKind::Disarmed { lost: None },
         }),
     ));
     out

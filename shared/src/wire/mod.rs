@@ -291,13 +291,27 @@ pub struct Event {
     pub kind: EventKind,
 }
 
+code::open_enum! {
+    /// What saw the store's release (`docs/wire-format.md` §3.4, V3).
+    ReleaseSource {
+        /// The release input (burn-bolt or breakwire), its first edge in the arming.
+        Input = 0,
+        /// The firmware's fallback rule on the cg accelerometers (`docs/release-detection.md`).
+        Accelerometers = 1,
+    }
+}
+
 /// Event kinds.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum EventKind {
     /// 0: the firmware armed: every group's sample index 0 starts here.
     Armed,
-    /// 1: store release — the t = 0 marker.
-    Release,
+    /// 1: store release — the t = 0 marker; `source` says what saw it (appended in
+    /// firmware 0.3, rule G1: a body that ends after the kind is the release input's).
+    Release {
+        /// What saw the release.
+        source: ReleaseSource,
+    },
     /// 2: a sensor reported a fault.
     SensorFault {
         /// Channel.
@@ -339,7 +353,48 @@ pub enum EventKind {
         missing: u32,
     },
     /// 8: sampling stopped; `sample` is the number of base-group sets taken since arming.
-    Disarmed,
+    /// `lost` (appended in firmware 0.3, rule G1; `None`: a body that ends after the kind)
+    /// counts the arming's events the firmware could not send or keep.
+    Disarmed {
+        /// The event-loss counters, when the firmware sent them.
+        #[serde(
+            serialize_with = "loss::serialize",
+            deserialize_with = "loss::deserialize"
+        )]
+        lost: Option<EventLoss>,
+    },
+}
+
+/// The event-loss counters a Disarmed event carries (`docs/wire-format.md` §3.4, rule V3):
+/// nothing the firmware made is lost without a count.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct EventLoss {
+    /// Events of the arming never queued for the link: evicted from a full queue, or refused
+    /// by one.
+    pub events_lost: u32,
+    /// Events of the arming dropped from the replay log (a replay cannot send them again).
+    pub events_unlogged: u32,
+}
+
+/// `Disarmed::lost` on the wire: the two counters when present, nothing when absent (postcard
+/// writes a unit as no bytes), so the counters are plain appended fields (G1).
+mod loss {
+    use super::EventLoss;
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    pub(super) fn serialize<S: Serializer>(v: &Option<EventLoss>, s: S) -> Result<S::Ok, S::Error> {
+        match v {
+            Some(l) => l.serialize(s),
+            None => s.serialize_unit(),
+        }
+    }
+
+    // A body that ends after the kind is handled before this is reached (`parse`).
+    pub(super) fn deserialize<'de, D: Deserializer<'de>>(
+        d: D,
+    ) -> Result<Option<EventLoss>, D::Error> {
+        EventLoss::deserialize(d).map(Some)
+    }
 }
 
 /// Event kinds this version knows (0 to 8).
@@ -560,12 +615,30 @@ fn parse(body: &[u8]) -> Result<Decoded<'_>, WireError> {
         2 => match postcard::take_from_bytes::<Event>(rest) {
             Ok((e, left)) => frame(Body::Event(e), left, None),
             Err(_) => {
-                let ((sample, _replay, code), _): ((u32, bool, u32), _) =
+                let ((sample, replay, code), left): ((u32, bool, u32), _) =
                     postcard::take_from_bytes(rest).map_err(malformed)?;
-                if code >= EVENT_KINDS {
-                    unknown(Unknown::EventKind { kind: code, sample })
-                } else {
-                    Err(WireError::Malformed)
+                // V3: Release and Disarmed bodies that end after the kind (firmware before 0.3)
+                let kind = match code {
+                    1 if left.is_empty() => Some(EventKind::Release {
+                        source: ReleaseSource::Input,
+                    }),
+                    8 if left.is_empty() => Some(EventKind::Disarmed { lost: None }),
+                    _ => None,
+                };
+                match kind {
+                    Some(kind) => frame(
+                        Body::Event(Event {
+                            sample,
+                            replay,
+                            kind,
+                        }),
+                        left,
+                        None,
+                    ),
+                    None if code >= EVENT_KINDS => {
+                        unknown(Unknown::EventKind { kind: code, sample })
+                    }
+                    None => Err(WireError::Malformed),
                 }
             }
         },
@@ -709,7 +782,9 @@ mod tests {
                 body: Body::Event(Event {
                     sample: 7,
                     replay: true,
-                    kind: EventKind::Release,
+                    kind: EventKind::Release {
+                        source: ReleaseSource::Accelerometers,
+                    },
                 }),
             },
             Frame {
@@ -793,20 +868,66 @@ mod tests {
                 }
             })
         );
-        // a Release with two bytes a later version appended
-        let mut f = frame_of(&[&head[..], &[0x02, 0x07, 0x00, 0x01, 0xEE, 0x01]].concat());
+        // a Release with two bytes a later version appended after its source
+        let mut f = frame_of(&[&head[..], &[0x02, 0x07, 0x00, 0x01, 0x00, 0xEE, 0x01]].concat());
         let Ok(Decoded::Frame { frame, extra, .. }) = decode_frame(&mut f) else {
             panic!()
         };
         assert_eq!(extra, 2);
-        assert_eq!(
-            frame.body,
+        let release = |source| {
             Body::Event(Event {
                 sample: 7,
                 replay: false,
-                kind: EventKind::Release
+                kind: EventKind::Release { source },
             })
-        );
+        };
+        assert_eq!(frame.body, release(ReleaseSource::Input));
+        // V3: a Release that ends after its kind (firmware before 0.3) is the input's; a
+        // source this version does not name is kept
+        for (tail, source) in [
+            (&[][..], ReleaseSource::Input),
+            (&[0x01][..], ReleaseSource::Accelerometers),
+            (&[0x09][..], ReleaseSource::Other(9)),
+        ] {
+            let mut f = frame_of(&[&head[..], &[0x02, 0x07, 0x00, 0x01], tail].concat());
+            let Ok(Decoded::Frame {
+                frame, extra: 0, ..
+            }) = decode_frame(&mut f)
+            else {
+                panic!()
+            };
+            assert_eq!(frame.body, release(source));
+        }
+        // V3: a Disarmed that ends after its kind carries no counts; with them, both
+        let disarmed = |lost| {
+            Body::Event(Event {
+                sample: 7,
+                replay: false,
+                kind: EventKind::Disarmed { lost },
+            })
+        };
+        for (tail, lost) in [
+            (&[][..], None),
+            (
+                &[0x03, 0xAC, 0x02][..],
+                Some(EventLoss {
+                    events_lost: 3,
+                    events_unlogged: 300,
+                }),
+            ),
+        ] {
+            let mut f = frame_of(&[&head[..], &[0x02, 0x07, 0x00, 0x08], tail].concat());
+            let Ok(Decoded::Frame {
+                frame, extra: 0, ..
+            }) = decode_frame(&mut f)
+            else {
+                panic!()
+            };
+            assert_eq!(frame.body, disarmed(lost));
+        }
+        // one counter of the two: malformed (V2)
+        let mut f = frame_of(&[&head[..], &[0x02, 0x07, 0x00, 0x08, 0x03]].concat());
+        assert_eq!(decode_frame(&mut f), Err(WireError::Malformed));
         // a sensor kind and an axis this version does not name: kept
         let mut d = description();
         d.channels[0].kind = SensorKind::Other(40);
@@ -910,7 +1031,7 @@ mod tests {
 
     #[test]
     fn the_specification_example() {
-        // docs/wire-format.md §6
+        // docs/wire-format.md §7.1
         let f = Frame {
             version: 2,
             seq: 5,
@@ -918,24 +1039,38 @@ mod tests {
             body: Body::Event(Event {
                 sample: 7,
                 replay: false,
-                kind: EventKind::Release,
+                kind: EventKind::Release {
+                    source: ReleaseSource::Input,
+                },
             }),
         };
         let mut raw = [0u8; 16];
         let body = postcard::to_slice(&f, &mut raw).unwrap().to_vec();
-        assert_eq!(body, [0x02, 0x05, 0xAC, 0x02, 0x02, 0x07, 0x00, 0x01]);
+        assert_eq!(body, [0x02, 0x05, 0xAC, 0x02, 0x02, 0x07, 0x00, 0x01, 0x00]);
         // CRC-32/ISO-HDLC's check value, then the frame as the spec builds it.
         assert_eq!(CRC.checksum(b"123456789"), 0xCBF4_3926);
-        assert_eq!(CRC.checksum(&body), 0xB960_9BDE);
+        assert_eq!(CRC.checksum(&body), 0xB3D0_70C5);
         let mut enc = frame_of(&body);
         enc.push(0);
         assert_eq!(wire(&f), enc);
         assert_eq!(
             enc,
             [
-                0x07, 0x02, 0x05, 0xAC, 0x02, 0x02, 0x07, 0x06, 0x01, 0xDE, 0x9B, 0x60, 0xB9, 0x00
+                0x07, 0x02, 0x05, 0xAC, 0x02, 0x02, 0x07, 0x02, 0x01, 0x05, 0xC5, 0x70, 0xD0, 0xB3,
+                0x00
             ]
         );
+        // the same Release from a firmware before 0.3, without the source (V3): the example
+        // of earlier editions of the specification
+        let old = [0x02, 0x05, 0xAC, 0x02, 0x02, 0x07, 0x00, 0x01];
+        assert_eq!(CRC.checksum(&old), 0xB960_9BDE);
+        let mut enc = [
+            0x07, 0x02, 0x05, 0xAC, 0x02, 0x02, 0x07, 0x06, 0x01, 0xDE, 0x9B, 0x60, 0xB9,
+        ];
+        assert!(matches!(
+            decode_frame(&mut enc),
+            Ok(Decoded::Frame { frame, extra: 0, .. }) if frame == f
+        ));
     }
 
     #[test]
@@ -1017,13 +1152,13 @@ mod tests {
         fn events_and_commands_round_trip(seq in any::<u32>(), t in any::<u64>(), sample in any::<u32>(), a in any::<u32>(), b in any::<u32>(), which in 0u8..9, replay in any::<bool>()) {
             let kind = match which {
                 0 => EventKind::Armed,
-                1 => EventKind::Release,
+                1 => EventKind::Release { source: ReleaseSource::from_code(b % 3) },
                 2 => EventKind::SensorFault { channel: a as u8, code: b as u8 },
                 3 => EventKind::Overrun { missed: a },
                 4 => EventKind::Housekeeping { battery_mv: a as u16, temperature_cdeg: b as i16 },
                 5 => EventKind::RateChanged { hz: a },
                 6 => EventKind::Pong { token: a },
-                7 => EventKind::Disarmed,
+                7 => EventKind::Disarmed { lost: (b % 2 == 0).then_some(EventLoss { events_lost: a, events_unlogged: b }) },
                 _ => EventKind::ReplayDone { group: b as u8, from: a, count: b, missing: a ^ b },
             };
             for body in [Body::Event(Event { sample, replay, kind }), Body::Command(Command::Replay { group: a as u8, from: a, count: b, max_sets: b as u16 }), Body::Command(Command::SetRate { hz: a }), Body::Command(Command::Describe)] {

@@ -206,7 +206,9 @@ impl From<EventKind> for super::EventKind {
         use super::EventKind as K;
         match k {
             EventKind::Armed => K::Armed,
-            EventKind::Release => K::Release,
+            EventKind::Release => K::Release {
+                source: super::ReleaseSource::Input,
+            },
             EventKind::SensorFault { channel, code } => K::SensorFault { channel, code },
             EventKind::Overrun { missed } => K::Overrun { missed },
             EventKind::Housekeeping {
@@ -228,7 +230,7 @@ impl From<EventKind> for super::EventKind {
                 count,
                 missing,
             },
-            EventKind::Disarmed => K::Disarmed,
+            EventKind::Disarmed => K::Disarmed { lost: None },
         }
     }
 }
