@@ -147,6 +147,25 @@ fn body_of(frame: &[u8]) -> Option<Vec<u8>> {
     wire::framing::open(&mut buf).ok().map(<[u8]>::to_vec)
 }
 
+/// An event frame on the wire (delimiter included) re-written with the same header (seq,
+/// time) and `replay`: its sample (or `sample`, if given), then `kind_and_fields` — the
+/// kind's varint and its fields' bytes as they go on the wire.
+fn event_frame_as(frame: &[u8], sample: Option<u32>, kind_and_fields: &[u8]) -> Vec<u8> {
+    type Head = (u8, u32, u64, u32, u32, bool);
+    let Some(body) = body_of(frame) else {
+        return frame.to_vec();
+    };
+    let Ok(((v, seq, t, ty, at, replay), _)) = postcard::take_from_bytes::<Head>(&body) else {
+        return frame.to_vec();
+    };
+    let mut head = [0u8; 32];
+    let Ok(head) = postcard::to_slice(&(v, seq, t, ty, sample.unwrap_or(at), replay), &mut head)
+    else {
+        return frame.to_vec();
+    };
+    frame_of(&[&head[..], kind_and_fields].concat())
+}
+
 fn join(frames: impl IntoIterator<Item = Vec<u8>>) -> Vec<u8> {
     frames.into_iter().flatten().collect()
 }
@@ -345,6 +364,46 @@ pub fn all() -> Vec<Vector> {
             ));
             join(out)
         },
+    });
+    out.push(Vector {
+        name: "release-sources",
+        about: "The clean-rice capture as a firmware before 0.3 and a later one may mix them: the release input's Release (sample 10) without its source byte and the Disarmed without its counts (V3: the input's; no counts, DETAIL empty, null in link.json), and at the end, numbered on, a Release from the accelerometer rule at sample 9 — earlier, but TIME still counts from the input's (S11).",
+        bytes: {
+            let fs = frames(&rice().stream(|b| b));
+            let last_seq = fs
+                .iter()
+                .filter_map(|(f, _)| body_of(f))
+                .filter_map(|b| {
+                    postcard::take_from_bytes::<(u8, u32)>(&b)
+                        .ok()
+                        .map(|((_, seq), _)| seq)
+                })
+                .max()
+                .unwrap_or(0);
+            let mut out: Vec<Vec<u8>> = fs
+                .into_iter()
+                .map(|(f, k)| match k {
+                    Kind::Event(e) if e == "Release" => event_frame_as(&f, None, &[0x01]),
+                    Kind::Event(e) if e == "Disarmed" => event_frame_as(&f, None, &[0x08]),
+                    _ => f,
+                })
+                .collect();
+            // version 2, the next seq, time 4,500 µs, an Event: sample 9, live, Release from
+            // the accelerometers
+            let mut head = [0u8; 32];
+            if let Ok(h) = postcard::to_slice(&(2u8, last_seq + 1, 4500u64, 2u32), &mut head) {
+                out.push(frame_of(&[h, &[0x09, 0x00, 0x01, 0x01][..]].concat()));
+            }
+            join(out)
+        },
+    });
+    out.push(Vector {
+        name: "release-fallback",
+        about: "The clean-rice capture with its release input not wired: in the input Release's place (its seq and time) the firmware's accelerometer rule marks the release at sample 11 (source 1): TIME counts from it, link.json names the source, events.csv says so (S11, O3, O4).",
+        bytes: join(frames(&rice().stream(|b| b)).into_iter().map(|(f, k)| match k {
+            Kind::Event(e) if e == "Release" => event_frame_as(&f, Some(11), &[0x01, 0x01]),
+            _ => f,
+        })),
     });
     out.push(Vector {
         name: "future-version",
