@@ -8,7 +8,8 @@
 //! frames of every body type, and [`description_id`] to the postcard-serialized
 //! Description's CRC.
 use super::{
-    Body, CRC, Command, Description, DescriptionId, Event, EventKind, Frame, SampleBlock, WireError,
+    Body, CRC, Command, Description, DescriptionId, Event, EventKind, EventLoss, Frame,
+    SampleBlock, WireError,
 };
 
 /// Where a body's bytes go: the frame being written, or a CRC alone (the identifier).
@@ -274,7 +275,10 @@ fn event(s: &mut impl Fields, e: &Event) {
     let v = |x: u32| u64::from(x);
     match e.kind {
         EventKind::Armed => s.varint(0),
-        EventKind::Release => s.varint(1),
+        EventKind::Release { source } => {
+            s.varint(1);
+            s.varint(u64::from(source.code()));
+        }
         EventKind::SensorFault { channel, code } => {
             s.varint(2);
             s.u8(channel);
@@ -312,7 +316,18 @@ fn event(s: &mut impl Fields, e: &Event) {
             s.varint(v(count));
             s.varint(v(missing));
         }
-        EventKind::Disarmed => s.varint(8),
+        EventKind::Disarmed { lost } => {
+            s.varint(8);
+            // (absent counters are no bytes: the body of a firmware before 0.3)
+            if let Some(EventLoss {
+                events_lost,
+                events_unlogged,
+            }) = lost
+            {
+                s.varint(v(events_lost));
+                s.varint(v(events_unlogged));
+            }
+        }
     }
 }
 
@@ -423,7 +438,8 @@ const _SMALL: () = assert!(1 + 5 + 10 + 5 + (4 + 1 + 5 + 3 + 1 + 5 + 5 + 5 + 1 +
 #[cfg(test)]
 mod tests {
     use super::super::{
-        Axis, Channel, Encoding, FirmwareVersion, Group, MAX_FRAME, SensorKind, encode_frame,
+        Axis, Channel, Encoding, FirmwareVersion, Group, MAX_FRAME, ReleaseSource, SensorKind,
+        encode_frame,
     };
     use super::*;
     use proptest::prelude::*;
@@ -441,7 +457,9 @@ mod tests {
     fn event_kind() -> impl Strategy<Value = EventKind> {
         prop_oneof![
             Just(EventKind::Armed),
-            Just(EventKind::Release),
+            any::<u32>().prop_map(|c| EventKind::Release {
+                source: ReleaseSource::from_code(c % 3)
+            }),
             (any::<u8>(), any::<u8>())
                 .prop_map(|(channel, code)| EventKind::SensorFault { channel, code }),
             any::<u32>().prop_map(|missed| EventKind::Overrun { missed }),
@@ -461,7 +479,12 @@ mod tests {
                     missing
                 }
             ),
-            Just(EventKind::Disarmed),
+            proptest::option::of((any::<u32>(), any::<u32>())).prop_map(|l| EventKind::Disarmed {
+                lost: l.map(|(events_lost, events_unlogged)| EventLoss {
+                    events_lost,
+                    events_unlogged
+                })
+            }),
         ]
     }
 
