@@ -289,26 +289,35 @@ fn tail(out: &mut [u8], pos: usize, w: u32) -> bool {
     full
 }
 
-/// The order-`P` zig-zag residuals of `column` from its sample `P` on, into `out`; how many.
+/// The order-`P` zig-zag residuals of channel `c` of `samples` (`channels` a set) from its
+/// sample `P` on, into `out`; how many. (By index with a stride, the history in registers.)
 #[inline(always)]
-fn residuals<const P: usize>(column: impl Iterator<Item = i32>, out: &mut [u32]) -> u32 {
+fn residuals<const P: usize>(samples: &[i16], c: usize, channels: usize, out: &mut [u32]) -> u32 {
     let (mut x1, mut x2, mut x3) = (0i32, 0i32, 0i32);
+    let mut i = c;
+    for _ in 0..P {
+        let Some(&v) = samples.get(i) else {
+            return 0;
+        };
+        (x1, x2, x3) = (i32::from(v), x1, x2);
+        i += channels;
+    }
     let mut m = 0;
-    let mut slots = out.iter_mut();
-    for (n, x) in column.enumerate() {
-        if n >= P {
-            let r = match P {
-                0 => x,
-                1 => x - x1,
-                2 => x - 2 * x1 + x2,
-                _ => x - 3 * x1 + 3 * x2 - x3,
-            };
-            if let Some(slot) = slots.next() {
-                *slot = zigzag(r);
-                m += 1;
-            }
-        }
+    for slot in out.iter_mut() {
+        let Some(&v) = samples.get(i) else {
+            break;
+        };
+        let x = i32::from(v);
+        let r = match P {
+            0 => x,
+            1 => x - x1,
+            2 => x - 2 * x1 + x2,
+            _ => x - 3 * x1 + 3 * x2 - x3,
+        };
+        *slot = zigzag(r);
+        m += 1;
         (x1, x2, x3) = (x, x1, x2);
+        i += channels;
     }
     m
 }
@@ -369,10 +378,10 @@ fn encode_rice(samples: &[i16], channels: usize, out: &mut [u8]) -> Result<usize
         }
         // 2. The order-p residuals, zig-zagged, kept.
         let m = match p {
-            0 => residuals::<0>(column(), &mut zz),
-            1 => residuals::<1>(column(), &mut zz),
-            2 => residuals::<2>(column(), &mut zz),
-            _ => residuals::<3>(column(), &mut zz),
+            0 => residuals::<0>(samples, c, channels, &mut zz),
+            1 => residuals::<1>(samples, c, channels, &mut zz),
+            2 => residuals::<2>(samples, c, channels, &mut zz),
+            _ => residuals::<3>(samples, c, channels, &mut zz),
         };
         let kept = zz.get(..m as usize).unwrap_or(&[]);
         // 3. The Rice parameter: k ≈ log2(mean zig-zag residual) and its neighbours, costed
