@@ -470,16 +470,28 @@ impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Sampler<'r, S, C, R
                         run.first_tick = tick;
                     }
                     let base = run.sets * width;
-                    let mut o = out.get_mut(base..).unwrap_or(&mut []).iter_mut();
-                    for (j, &(c, sat)) in cols.iter().enumerate() {
-                        let v = set.get(c).copied().unwrap_or(0);
-                        if let Some(o) = o.next() {
-                            *o = v;
+                    let mut hit = 0u32;
+                    match out.get_mut(base..base + width) {
+                        // (the usual case: no bounds check a sample)
+                        Some(o) => {
+                            for (j, (o, &(c, sat))) in o.iter_mut().zip(cols).enumerate() {
+                                let v = set.get(c).copied().unwrap_or(0);
+                                *o = v;
+                                hit |= u32::from(v.unsigned_abs() >= sat) << j;
+                            }
                         }
-                        if v.unsigned_abs() >= sat {
-                            saturated |= 1 << j;
+                        None => {
+                            let mut o = out.get_mut(base..).unwrap_or(&mut []).iter_mut();
+                            for (j, &(c, sat)) in cols.iter().enumerate() {
+                                let v = set.get(c).copied().unwrap_or(0);
+                                if let Some(o) = o.next() {
+                                    *o = v;
+                                }
+                                hit |= u32::from(v.unsigned_abs() >= sat) << j;
+                            }
                         }
                     }
+                    saturated |= hit;
                     run.sets += 1;
                 }
                 None if run.sets == 0 => run.skipped += 1,

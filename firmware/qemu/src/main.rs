@@ -110,9 +110,10 @@ extern "C" fn TIMER0_IRQ() {
         return;
     };
     let mut frozen = false;
-    loop {
+    let busy = loop {
         // one critical section from taking the set to sampling it (the time: the tick's
-        // start, or after waiting for the host, the time base's frozen time)
+        // start, or after waiting for the host, the time base's frozen time); once done,
+        // whether the main loop has work (a block or an event to take, the host's stop)
         let done = critical_section::with(|cs| {
             let mut s = shared.borrow_ref_mut(cs);
             let now = if frozen {
@@ -122,14 +123,14 @@ extern "C" fn TIMER0_IRQ() {
             };
             if !s.is_armed() {
                 s.tick(now);
-                return true;
+                return Some(true);
             }
             let want = s.index_due(now);
             let mut feed = FEED.borrow_ref_mut(cs);
             let taken = feed.sets.take_into(want, &mut s.source_mut().0);
             if taken.is_none() && feed.stop {
                 // the host has no more
-                return true;
+                return Some(true);
             }
             let from = if taken.is_some() {
                 want.wrapping_add(1)
@@ -143,13 +144,13 @@ extern "C" fn TIMER0_IRQ() {
                         s.release(now);
                     }
                     s.tick(now);
-                    true
+                    Some(s.has_output() || feed.stop)
                 }
-                None => false,
+                None => None,
             }
         });
-        if done {
-            break;
+        if let Some(work) = done {
+            break work;
         }
         if !frozen {
             // stop the target's time until the host has sent the set
@@ -161,7 +162,7 @@ extern "C" fn TIMER0_IRQ() {
             });
         }
         cortex_m::asm::wfi();
-    }
+    };
     if frozen {
         clock::thaw();
     }
@@ -171,10 +172,7 @@ extern "C" fn TIMER0_IRQ() {
         let (now, now_us) = clock::ticks_us(cs);
         clock::schedule(cs, now);
         // the main loop, if it has something to do (a quiet one would only look and idle)
-        let quiet = clock::quiet_at(cs, now_us)
-            && !shared.borrow_ref(cs).has_output()
-            && !FEED.borrow_ref(cs).stop
-            && !telemetry_port::uplink_waiting();
+        let quiet = !busy && clock::quiet_at(cs, now_us) && !telemetry_port::uplink_waiting();
         clock::account_tick(cs, now.wrapping_sub(start));
         !quiet
     });

@@ -206,10 +206,13 @@ impl Sink for Writer<'_> {
     }
 }
 
+/// Bytes of [`Small`].
+const SMALL: usize = 64;
+
 /// A body's fields gathered before they go through the CRC and COBS in one piece (a sample
 /// frame's header, an event): most of a frame's small fields in one call.
 struct Small {
-    buf: [u8; 64],
+    buf: [u8; SMALL],
     len: usize,
 }
 
@@ -221,7 +224,7 @@ impl Sink for Small {
                 *d = s;
             }
         }
-        // (past the end only if a field were longer than any the header has: see `SMALL`)
+        // (past the end only if the fields were longer than `SMALL_NEED`)
         self.len += bytes.len();
     }
 }
@@ -229,7 +232,7 @@ impl Sink for Small {
 impl Small {
     fn new() -> Self {
         Small {
-            buf: [0; 64],
+            buf: [0; SMALL],
             len: 0,
         }
     }
@@ -431,9 +434,11 @@ pub fn description_id(d: &Description<'_>) -> DescriptionId {
     DescriptionId(c.0.finalize())
 }
 
-/// The Small buffer holds the longest header and event: 1 + 5 + 10 + 5 before the body, at
-/// most 4 + 1 + 5 + 3 + 1 + 5 + 5 + 5 + 1 + 5 of a sample block's fields.
-const _SMALL: () = assert!(1 + 5 + 10 + 5 + (4 + 1 + 5 + 3 + 1 + 5 + 5 + 5 + 1 + 5) <= 64);
+/// The longest header and small body [`Small`] holds: 1 + 5 + 10 + 5 bytes before the body,
+/// at most 4 + 1 + 5 + 3 + 1 + 5 + 5 + 5 + 1 + 5 of a sample block's fields (an event's and a
+/// command's are shorter).
+const SMALL_NEED: usize = 1 + 5 + 10 + 5 + (4 + 1 + 5 + 3 + 1 + 5 + 5 + 5 + 1 + 5);
+const _: () = assert!(SMALL_NEED <= SMALL, "the small fields fit the Small buffer");
 
 #[cfg(test)]
 mod tests {
