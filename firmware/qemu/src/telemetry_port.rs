@@ -22,7 +22,7 @@ pub struct TelemetryPort {
     /// bytes allowed by the last look at the clock (looked at again only when used up, so
     /// the throttle costs a compare per byte, not a 64-bit division)
     allowed: u64,
-    /// of those, not yet sent
+    /// of those, not yet sent (unthrottled: as many as a `u32` counts, then again)
     left: u32,
 }
 
@@ -33,7 +33,7 @@ impl TelemetryPort {
             bps,
             from,
             allowed: 0,
-            left: 0,
+            left: if bps > 0 { 0 } else { u32::MAX },
         }
     }
 
@@ -50,6 +50,10 @@ impl TelemetryPort {
     /// Look at the clock: the bytes allowed since.
     #[inline(never)]
     fn refill(&mut self) {
+        if self.bps == 0 {
+            self.left = u32::MAX;
+            return;
+        }
         let sent = self.allowed - u64::from(self.left);
         let allowed = now_ticks().saturating_sub(self.from) * self.bps / PCLK;
         self.allowed = allowed.max(sent);
@@ -65,7 +69,7 @@ impl embedded_hal_nb::serial::ErrorType for TelemetryPort {
 impl embedded_hal_nb::serial::Write<u8> for TelemetryPort {
     #[inline(always)]
     fn write(&mut self, b: u8) -> nb::Result<(), Self::Error> {
-        if self.bps > 0 && self.left == 0 {
+        if self.left == 0 {
             self.refill();
             if self.left == 0 {
                 return Err(nb::Error::WouldBlock);
@@ -74,9 +78,7 @@ impl embedded_hal_nb::serial::Write<u8> for TelemetryPort {
         if !TEL.try_write(b) {
             return Err(nb::Error::WouldBlock);
         }
-        if self.bps > 0 {
-            self.left -= 1;
-        }
+        self.left -= 1;
         Ok(())
     }
     fn flush(&mut self) -> nb::Result<(), Self::Error> {

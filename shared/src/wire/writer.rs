@@ -112,25 +112,42 @@ impl<'a> Cobs<'a> {
         let (mut pos, mut code_at, mut run) = (self.pos, self.code_at, self.run);
         let mut data = data;
         loop {
-            // four bytes at a time while they hold no zero and the run has room for them
-            while let Some((w, rest)) = data.split_first_chunk::<4>() {
-                let v = u32::from_le_bytes(*w);
-                if (v.wrapping_sub(0x0101_0101) & !v & 0x8080_8080) != 0 || run > 0xFF - 4 {
+            // four bytes at a time while the run has room for them: stored whole (COBS puts
+            // every byte where it is, shifted by the code bytes, a zero's place taking the next
+            // run's code), up to the first zero, which ends the run
+            while let Some((w, _)) = data.split_first_chunk::<4>() {
+                if run > 0xFF - 4 {
                     break;
                 }
+                let v = u32::from_le_bytes(*w);
                 if let Some(d) = out.get_mut(pos..).and_then(|d| d.first_chunk_mut::<4>()) {
                     *d = *w;
                 }
-                pos += 4;
-                run += 4;
-                data = rest;
-                if run == 0xFF {
+                // the first zero byte (the lowest flagged: exact)
+                let zeros = v.wrapping_sub(0x0101_0101) & !v & 0x8080_8080;
+                if zeros == 0 {
+                    pos += 4;
+                    run += 4;
+                    data = data.get(4..).unwrap_or(&[]);
+                    if run == 0xFF {
+                        if let Some(d) = out.get_mut(code_at) {
+                            *d = run;
+                        }
+                        code_at = pos;
+                        pos += 1;
+                        run = 1;
+                    }
+                } else {
+                    let z = (zeros.trailing_zeros() / 8) as usize;
+                    pos += z;
+                    run += z as u8;
                     if let Some(d) = out.get_mut(code_at) {
                         *d = run;
                     }
                     code_at = pos;
                     pos += 1;
                     run = 1;
+                    data = data.get(z + 1..).unwrap_or(&[]);
                 }
             }
             // then a byte
