@@ -60,6 +60,12 @@ pub(crate) struct GroupRun {
     pub(crate) saturated: u32,
 }
 
+/// The saturation test `|v| ≥ sat` as `(v + a) as u32 ≥ b`: one add and one compare a sample.
+fn saturation_test(sat: u16) -> (i32, u32) {
+    let sat = i32::from(sat);
+    (sat - 1, (2 * sat - 1).max(0) as u32)
+}
+
 /// [`Rate::tick_of`] for k, k + 1, …: the tick `ceil(k·r0/rg)` and `tick·rg − k·r0`, stepped
 /// by the quotient and remainder of `r0/rg` (exact while the tick fits a `u64`; `tick_of`
 /// saturates at `u32::MAX`, and every tick at or past it ends a gather alike).
@@ -441,11 +447,13 @@ impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Sampler<'r, S, C, R
             first_tick: from,
             saturated: 0,
         };
-        // the group's channels with their saturation counts, looked up once
-        let mut cols = [(0usize, u16::MAX); MAX_CHANNELS];
+        // the group's channels with their saturation tests, looked up once: |v| ≥ sat
+        // (sat ≥ 1) is (v + sat − 1) as u32 ≥ 2·sat − 1; sat = 0 is always (≥ 0)
+        let mut cols = [(0usize, 0i32, 0u32); MAX_CHANNELS];
         for (slot, &c) in cols.iter_mut().zip(channels) {
             let c = usize::from(c);
-            *slot = (c, self.saturation.get(c).copied().unwrap_or(u16::MAX));
+            let (a, b) = saturation_test(self.saturation.get(c).copied().unwrap_or(u16::MAX));
+            *slot = (c, a, b);
         }
         let cols = cols.get(..width).unwrap_or(&[]);
         let mut saturated = 0u32;
@@ -474,20 +482,20 @@ impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Sampler<'r, S, C, R
                     match out.get_mut(base..base + width) {
                         // (the usual case: no bounds check a sample)
                         Some(o) => {
-                            for (j, (o, &(c, sat))) in o.iter_mut().zip(cols).enumerate() {
+                            for (j, (o, &(c, a, b))) in o.iter_mut().zip(cols).enumerate() {
                                 let v = set.get(c).copied().unwrap_or(0);
                                 *o = v;
-                                hit |= u32::from(v.unsigned_abs() >= sat) << j;
+                                hit |= u32::from((i32::from(v) + a) as u32 >= b) << j;
                             }
                         }
                         None => {
                             let mut o = out.get_mut(base..).unwrap_or(&mut []).iter_mut();
-                            for (j, &(c, sat)) in cols.iter().enumerate() {
+                            for (j, &(c, a, b)) in cols.iter().enumerate() {
                                 let v = set.get(c).copied().unwrap_or(0);
                                 if let Some(o) = o.next() {
                                     *o = v;
                                 }
-                                hit |= u32::from(v.unsigned_abs() >= sat) << j;
+                                hit |= u32::from((i32::from(v) + a) as u32 >= b) << j;
                             }
                         }
                     }
@@ -510,5 +518,45 @@ impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Sampler<'r, S, C, R
     /// Battery and temperature from the source (under the lock: it shares the sensor bus).
     pub(crate) fn housekeeping(&mut self) -> Option<Housekeeping> {
         self.source.housekeeping()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_saturation_test_is_the_absolute_value_test() {
+        for sat in [0u16, 1, 2, 3, 100, 4095, 32767, 32768, 32769, 65534, 65535] {
+            let (a, b) = saturation_test(sat);
+            for v in i16::MIN..=i16::MAX {
+                assert_eq!(
+                    (i32::from(v) + a) as u32 >= b,
+                    v.unsigned_abs() >= sat,
+                    "{v} against {sat}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn the_tick_stepper_is_tick_of() {
+        for (hz, base) in [
+            (3200, 10_000),
+            (1, 7),
+            (999, 1000),
+            (3200, 3201),
+            (5, 5),
+            (0, 10),
+        ] {
+            let rate = Rate { hz, base };
+            for k0 in [0u64, 1, 2, 17, 1000] {
+                let mut t = TickStepper::new(rate, k0);
+                for k in k0..k0 + 500 {
+                    assert_eq!(t.tick, u64::from(rate.tick_of(k)), "{hz}/{base} at {k}");
+                    t.step();
+                }
+            }
+        }
     }
 }
