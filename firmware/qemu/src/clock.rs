@@ -258,8 +258,8 @@ pub fn wake() {
 }
 
 /// Idle until the next interrupt that wakes the main loop; the interrupts' own time is not
-/// idle time.
-pub fn idle() {
+/// idle time. The time it ends, ticks and µs ([`ticks_us`]).
+pub fn idle() -> (u64, u64) {
     // (the HIL port's receive time is outside the time base: only the tick's is subtracted)
     let (t0, isr0) = critical_section::with(|cs| (ticks(cs), ACCOUNT.borrow(cs).tick.get()));
     // (not WFI: under -icount, QEMU 7.2 now and then misses the timer interrupt that
@@ -269,12 +269,13 @@ pub fn idle() {
         idle_block();
     }
     critical_section::with(|cs| {
-        let t1 = ticks(cs);
+        let (t1, us) = ticks_us(cs);
         let a = ACCOUNT.borrow(cs);
         let isr = a.tick.get().saturating_sub(isr0);
         a.idle
             .set(a.idle.get() + t1.saturating_sub(t0).saturating_sub(isr));
-    });
+        (t1, us)
+    })
 }
 
 /// 480 instructions of nothing, straight-line: QEMU's cost per translated block under icount

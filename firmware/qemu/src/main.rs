@@ -268,8 +268,12 @@ fn main() -> ! {
     // tick that woke it
     let margin = |rate: u32| 2 * (1_000_000 / u64::from(rate.max(1))) + 1;
     let mut quiet_margin_us = margin(rate);
+    // the time the last idle wait ended: the next iteration's (one look at the clock less)
+    let mut woke = None;
     loop {
-        let (now, now_us) = critical_section::with(clock::ticks_us);
+        let (now, now_us) = woke
+            .take()
+            .unwrap_or_else(|| critical_section::with(clock::ticks_us));
         let mut busy = false;
         while let Some(b) = link.read() {
             packer.receive(b, &mut lock);
@@ -337,7 +341,7 @@ fn main() -> ! {
                 None
             };
             critical_section::with(|cs| clock::set_quiet_until(cs, quiet));
-            clock::idle();
+            woke = Some(clock::idle());
         }
     }
 }
