@@ -204,15 +204,88 @@ impl<'a> Cobs<'a> {
     }
 }
 
-/// The CRC ([`CRC`]'s algorithm) with the slice-by-16 tables (16 KB of flash): about a
-/// third of the byte-at-a-time table's instructions on a sample frame's payload.
+/// [`CRC`]'s algorithm (CRC-32/ISO-HDLC) with the slice-by-16 tables (16 KB of flash),
+/// whose tables [`crc32`] uses.
 static CRC16: crc::Crc<u32, crc::Table<16>> =
     crc::Crc::<u32, crc::Table<16>>::new(&crc::CRC_32_ISO_HDLC);
+
+/// CRC-32/ISO-HDLC (reflected, initial value and final XOR all ones: [`CRC`]) of the bytes
+/// fed to [`Crc32::update`], sixteen at a time by the slice-by-16 tables — fewer instructions
+/// a byte than the byte-at-a-time table, and without the crc crate's own loop, whose bounds
+/// checks LLVM keeps (a panic path).
+struct Crc32(u32);
+
+impl Crc32 {
+    fn new() -> Self {
+        Crc32(!0)
+    }
+
+    #[inline(always)]
+    fn update(&mut self, bytes: &[u8]) {
+        let t = CRC16.table();
+        let mut crc = self.0;
+        let mut chunks = bytes.chunks_exact(16);
+        for c in chunks.by_ref() {
+            let Ok(b) = <&[u8; 16]>::try_from(c) else {
+                break;
+            };
+            let [
+                b0,
+                b1,
+                b2,
+                b3,
+                b4,
+                b5,
+                b6,
+                b7,
+                b8,
+                b9,
+                b10,
+                b11,
+                b12,
+                b13,
+                b14,
+                b15,
+            ] = *b;
+            let x = (crc ^ u32::from_le_bytes([b0, b1, b2, b3])).to_le_bytes();
+            crc = at(&t[15], x[0])
+                ^ at(&t[14], x[1])
+                ^ at(&t[13], x[2])
+                ^ at(&t[12], x[3])
+                ^ at(&t[11], b4)
+                ^ at(&t[10], b5)
+                ^ at(&t[9], b6)
+                ^ at(&t[8], b7)
+                ^ at(&t[7], b8)
+                ^ at(&t[6], b9)
+                ^ at(&t[5], b10)
+                ^ at(&t[4], b11)
+                ^ at(&t[3], b12)
+                ^ at(&t[2], b13)
+                ^ at(&t[1], b14)
+                ^ at(&t[0], b15);
+        }
+        for &b in chunks.remainder() {
+            crc = at(&t[0], crc as u8 ^ b) ^ (crc >> 8);
+        }
+        self.0 = crc;
+    }
+
+    fn finalize(self) -> u32 {
+        !self.0
+    }
+}
+
+/// A table entry by a byte (always there: 256 entries; no bounds check after optimisation).
+#[inline(always)]
+fn at(t: &[u32; 256], i: u8) -> u32 {
+    t.get(usize::from(i)).copied().unwrap_or(0)
+}
 
 /// A frame being written: its body's bytes through the CRC and COBS.
 struct Writer<'a> {
     cobs: Cobs<'a>,
-    crc: crc::Digest<'static, u32, crc::Table<16>>,
+    crc: Crc32,
 }
 
 impl Sink for Writer<'_> {
@@ -413,7 +486,7 @@ fn description(s: &mut impl Fields, d: &Description<'_>) {
 pub fn write_frame(frame: &Frame<'_>, out: &mut [u8]) -> Result<usize, WireError> {
     let mut w = Writer {
         cobs: Cobs::new(out),
-        crc: CRC16.digest(),
+        crc: Crc32::new(),
     };
     let mut head = Small::new();
     let (version, seq, time) = (frame.version, frame.seq, frame.time_us);
