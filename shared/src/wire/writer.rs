@@ -289,7 +289,8 @@ struct Writer<'a> {
 }
 
 impl Sink for Writer<'_> {
-    #[inline(always)]
+    // (out of line: a sample frame calls it three times, a self-description for every field)
+    #[inline(never)]
     fn put(&mut self, bytes: &[u8]) {
         self.crc.update(bytes);
         self.cobs.write(bytes);
