@@ -91,10 +91,14 @@ impl Lock<'static, Staged, C, R> for CsLock {
 #[unsafe(no_mangle)]
 extern "C" fn TIMER0_IRQ() {
     TIMER0.clear_interrupt();
-    let (start, start_us, clock::Schedule {
-        deadline: due,
-        period,
-    }) = critical_section::with(|cs| {
+    let (
+        start,
+        start_us,
+        clock::Schedule {
+            deadline: due,
+            period,
+        },
+    ) = critical_section::with(|cs| {
         let (t, us) = clock::ticks_us(cs);
         (t, us, clock::sample_schedule(cs))
     });
