@@ -15,6 +15,7 @@
 //! base rate is at or below a part's rate, its channels join group 0 (one frame a block, one
 //! index; a separate group at the base rate would only repeat group 0's index and framing).
 use crate::layout::{Layout, table_group_rate};
+use core::num::NonZeroU64;
 use freedrop_shared::wire::{Group, MAX_CHANNELS, MAX_GROUPS};
 
 /// Longest block in time, µs: 12.8 ms (128 sets at 10,000 sets/s).
@@ -32,12 +33,13 @@ pub struct Rate {
 impl Rate {
     /// The base tick at which sample `k` is taken: `ceil(k·r0/rg)` (saturating at `u32::MAX`).
     pub fn tick_of(&self, k: u64) -> u32 {
-        if self.hz == self.base || self.hz == 0 {
-            return u32::try_from(k).unwrap_or(u32::MAX);
-        }
-        let t = k
-            .saturating_mul(u64::from(self.base))
-            .div_ceil(u64::from(self.hz));
+        // (the divisor as a NonZero: no division-by-zero panic path for the compiler to keep)
+        let hz = match NonZeroU64::new(u64::from(self.hz)) {
+            Some(hz) if self.hz != self.base => hz,
+            _ => return u32::try_from(k).unwrap_or(u32::MAX),
+        };
+        let m = k.saturating_mul(u64::from(self.base));
+        let t = m / hz + u64::from(m % hz != 0);
         u32::try_from(t).unwrap_or(u32::MAX)
     }
 
@@ -47,10 +49,10 @@ impl Rate {
         if n == 0 {
             return 0;
         }
-        if self.hz == self.base || self.base == 0 {
-            return u64::from(n);
+        match NonZeroU64::new(u64::from(self.base)) {
+            Some(base) if self.hz != self.base => u64::from(n - 1) * u64::from(self.hz) / base + 1,
+            _ => u64::from(n),
         }
-        u64::from(n - 1) * u64::from(self.hz) / u64::from(self.base) + 1
     }
 
     /// The sample taken at tick `n`, if the group takes one there.

@@ -20,6 +20,7 @@ use crate::groups::Rate;
 use crate::layout::Layout;
 use crate::record::Record;
 use crate::source::{Housekeeping, SampleSource};
+use core::num::NonZeroU64;
 use freedrop_shared::wire::{Event, EventKind, EventLoss, MAX_CHANNELS, ReleaseSource};
 use heapless::Deque;
 
@@ -80,24 +81,27 @@ struct TickStepper {
 
 impl TickStepper {
     fn new(rate: Rate, k: u64) -> Self {
-        let (base, hz) = (u64::from(rate.base), u64::from(rate.hz));
-        if rate.hz == rate.base || rate.hz == 0 {
+        let base = u64::from(rate.base);
+        let hz = match NonZeroU64::new(u64::from(rate.hz)) {
+            Some(hz) if rate.hz != rate.base => hz,
             // one sample a tick
-            return TickStepper {
-                tick: u64::from(rate.tick_of(k)),
-                rem: 0,
-                step: 1,
-                step_rem: 0,
-                hz: 1,
-            };
-        }
+            _ => {
+                return TickStepper {
+                    tick: u64::from(rate.tick_of(k)),
+                    rem: 0,
+                    step: 1,
+                    step_rem: 0,
+                    hz: 1,
+                };
+            }
+        };
         let tick = u64::from(rate.tick_of(k));
         TickStepper {
             tick,
-            rem: (tick * hz).saturating_sub(k.saturating_mul(base)),
+            rem: (tick * hz.get()).saturating_sub(k.saturating_mul(base)),
             step: base / hz,
             step_rem: base % hz,
-            hz,
+            hz: hz.get(),
         }
     }
 
@@ -291,8 +295,10 @@ impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Sampler<'r, S, C, R
     /// When sample set `index` is due at the current rate, µs.
     pub fn due(&self, index: u32) -> u64 {
         let k = u64::from(index.wrapping_sub(self.t0_index));
+        // (the rate is at least 1: as a NonZero, no division-by-zero panic path)
+        let rate = NonZeroU64::new(u64::from(self.rate_hz)).unwrap_or(NonZeroU64::MIN);
         self.t0_us
-            .saturating_add(k.saturating_mul(1_000_000) / u64::from(self.rate_hz))
+            .saturating_add(k.saturating_mul(1_000_000) / rate)
     }
 
     /// The index a tick at `now_us` takes (the next index, or later after an overrun): a HIL

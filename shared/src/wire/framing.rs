@@ -30,7 +30,7 @@ pub fn open(buf: &mut [u8]) -> Result<&[u8], WireError> {
     if body.is_empty() {
         return Err(WireError::Short);
     }
-    if CRC.checksum(body) != u32::from_le_bytes(*crc) {
+    if super::writer::crc32(body) != u32::from_le_bytes(*crc) {
         return Err(WireError::Crc);
     }
     Ok(body)

@@ -8,8 +8,8 @@
 //! frames of every body type, and [`description_id`] to the postcard-serialized
 //! Description's CRC.
 use super::{
-    Body, CRC, Command, Description, DescriptionId, Event, EventKind, EventLoss, Frame,
-    SampleBlock, WireError,
+    Body, Command, Description, DescriptionId, Event, EventKind, EventLoss, Frame, SampleBlock,
+    WireError,
 };
 
 /// Where a body's bytes go: the frame being written, or a CRC alone (the identifier).
@@ -204,12 +204,12 @@ impl<'a> Cobs<'a> {
     }
 }
 
-/// [`CRC`]'s algorithm (CRC-32/ISO-HDLC) with the slice-by-16 tables (16 KB of flash),
+/// [`CRC`](super::CRC)'s algorithm (CRC-32/ISO-HDLC) with the slice-by-16 tables (16 KB of flash),
 /// whose tables [`crc32`] uses.
 static CRC16: crc::Crc<u32, crc::Table<16>> =
     crc::Crc::<u32, crc::Table<16>>::new(&crc::CRC_32_ISO_HDLC);
 
-/// CRC-32/ISO-HDLC (reflected, initial value and final XOR all ones: [`CRC`]) of the bytes
+/// CRC-32/ISO-HDLC (reflected, initial value and final XOR all ones: [`CRC`](super::CRC)) of the bytes
 /// fed to [`Crc32::update`], sixteen at a time by the slice-by-16 tables — fewer instructions
 /// a byte than the byte-at-a-time table, and without the crc crate's own loop, whose bounds
 /// checks LLVM keeps (a panic path).
@@ -333,12 +333,20 @@ impl Small {
 }
 
 /// The CRC of a body alone: the Description's identifier.
-struct CrcOnly(crc::Digest<'static, u32>);
+struct CrcOnly(Crc32);
 
 impl Sink for CrcOnly {
     fn put(&mut self, bytes: &[u8]) {
         self.0.update(bytes);
     }
+}
+
+/// [`CRC`](super::CRC)'s checksum of `bytes`, by the slice-by-16 tables and panic-free: what
+/// the frame check of `framing::open` uses.
+pub fn crc32(bytes: &[u8]) -> u32 {
+    let mut c = Crc32::new();
+    c.update(bytes);
+    c.finalize()
 }
 
 /// The frame header: version, sequence number, time, body type.
@@ -520,7 +528,7 @@ pub fn write_frame(frame: &Frame<'_>, out: &mut [u8]) -> Result<usize, WireError
 
 /// The identifier sample frames name a Description by: the CRC-32 of its bytes (spec §3.1).
 pub fn description_id(d: &Description<'_>) -> DescriptionId {
-    let mut c = CrcOnly(CRC.digest());
+    let mut c = CrcOnly(Crc32::new());
     description(&mut c, d);
     DescriptionId(c.0.finalize())
 }
@@ -534,7 +542,7 @@ const _: () = assert!(SMALL_NEED <= SMALL, "the small fields fit the Small buffe
 #[cfg(test)]
 mod tests {
     use super::super::{
-        Axis, Channel, Encoding, FirmwareVersion, Group, MAX_FRAME, ReleaseSource, SensorKind,
+        Axis, CRC, Channel, Encoding, FirmwareVersion, Group, MAX_FRAME, ReleaseSource, SensorKind,
         encode_frame,
     };
     use super::*;
@@ -710,6 +718,13 @@ mod tests {
             let n = postcard::to_slice(&d, &mut ser).unwrap().len();
             prop_assert_eq!(description_id(&d), DescriptionId(CRC.checksum(&ser[..n])));
             same(&Frame { version: 2, seq, time_us: time, body: Body::Description(d) }, slack)?;
+        }
+    }
+
+    proptest! {
+        #[test]
+        fn the_crc_is_the_crc_crates(data in proptest::collection::vec(any::<u8>(), 0..600)) {
+            prop_assert_eq!(crc32(&data), CRC.checksum(&data));
         }
     }
 
