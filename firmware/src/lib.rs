@@ -15,6 +15,8 @@
 //!   firmware's version, from Cargo); the counters are `freedrop_shared::counters`, which the
 //!   HIL report shares;
 //! - [`record`]: the RAM record of the drop;
+//! - [`release`]: the release found from the cg accelerometers, a fallback for the release
+//!   input;
 //! - [`groups`]: the sensor groups the stream carries (the ADXL375 at its own rate) and the
 //!   group sampling rule;
 //! - [`link`]: whole-frame transmit queue and uplink receiver;
@@ -52,6 +54,7 @@ pub mod link;
 pub mod onboard;
 pub mod packer;
 pub mod record;
+pub mod release;
 pub mod sampler;
 pub mod source;
 pub mod version;

@@ -17,6 +17,7 @@ use crate::config::{Config, MAX_BLOCK};
 use crate::groups::Rate;
 use crate::layout::Layout;
 use crate::record::Record;
+use crate::release::ReleaseDetector;
 use crate::source::{Housekeeping, SampleSource};
 use freedrop_shared::wire::{Event, EventKind, MAX_CHANNELS};
 use heapless::Deque;
@@ -98,6 +99,10 @@ pub struct Sampler<'r, S, const C: usize, const R: usize> {
     events: Deque<TimedEvent, 16>,
     record: &'r mut Record<C, R>,
     counters: SamplerCounters,
+    /// the release input's first edge this arming has been taken (later ones are bounces)
+    input_released: bool,
+    /// the accelerometer release fallback (`release`)
+    fallback: ReleaseDetector,
 }
 
 impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Sampler<'r, S, C, R> {
@@ -127,6 +132,8 @@ impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Sampler<'r, S, C, R
             events: Deque::new(),
             record,
             counters: SamplerCounters::default(),
+            input_released: false,
+            fallback: ReleaseDetector::new(layout),
         }
     }
 
@@ -177,6 +184,8 @@ impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Sampler<'r, S, C, R
         self.ready.clear();
         self.record.clear();
         self.counters = SamplerCounters::default();
+        self.input_released = false;
+        self.fallback.arm(self.rate_hz);
         self.event(now_us, EventKind::Armed);
     }
 
@@ -190,9 +199,14 @@ impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Sampler<'r, S, C, R
         }
     }
 
-    /// The store released (burn-bolt or breakwire input): the t = 0 marker.
+    /// The store released (burn-bolt or breakwire input): the t = 0 marker. Only the first
+    /// edge of an arming makes an event: a bouncing contact's later edges are ignored
+    /// (`docs/release-detection.md`).
     pub fn release(&mut self, now_us: u64) {
-        self.event(now_us, EventKind::Release);
+        if !self.input_released {
+            self.input_released = true;
+            self.event(now_us, EventKind::Release);
+        }
     }
 
     /// A new sample rate, with a RateChanged event. The rate is constant within an arming:
@@ -228,6 +242,19 @@ impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Sampler<'r, S, C, R
             time_us: now_us,
             event,
         });
+    }
+
+    /// An event at sample `sample` (an estimate of an earlier instant: the release fallback's).
+    pub fn event_at(&mut self, time_us: u64, sample: u32, kind: EventKind) {
+        let event = Event {
+            sample,
+            replay: false,
+            kind,
+        };
+        if self.events.is_full() {
+            self.events.pop_front();
+        }
+        let _ = self.events.push_back(TimedEvent { time_us, event });
     }
 
     /// When sample set `index` is due at the current rate, µs.
@@ -292,6 +319,10 @@ impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Sampler<'r, S, C, R
         }
         let index = self.next;
         self.record.push(index, &set);
+        // the accelerometer release fallback: its mark is an earlier set's index
+        if let Some(at) = self.fallback.update(index, &set) {
+            self.event_at(self.due(at), at, crate::release::event_kind());
+        }
         if self.block.len == 0 {
             self.block.first = index;
             self.block.time_us = now_us;

@@ -1,0 +1,532 @@
+//! The release fallback: the store's release found from the cg accelerometers, on target, in
+//! the sample interrupt (`docs/release-detection.md` is the rule for a reader of the stream).
+//!
+//! Held on its hooks the store is at rest in the aircraft model's frame: the cg triad reads
+//! the reaction to gravity, a constant vector of 1 g in body axes (ω = 0, the pivot fixed).
+//! When the hooks open, that reaction is gone at once and the ejector's push (and the pivot's
+//! reaction while the store pitches about it) takes its place: the specific force steps, by
+//! about 6 g on run 204 and 2.2 g on run 206 (its magnitude hardly changes on 206 — 1.00 to
+//! 1.16 g — so the rule tests the vector, not the magnitude). The detector learns the rest
+//! vector and its noise while the store is still, and marks the release at the first set of a
+//! run of sets that stay away from it; the event carries that set's index (less the part's
+//! mean hold delay), not the index at which the run was confirmed.
+//!
+//! Work per set: three conversions, about twenty floating-point multiply-adds, two
+//! comparisons, no loop, no division after the reference has settled; nothing once the release
+//! is marked or when the layout has no cg triad. `f32` throughout, `micromath` for the
+//! rounding of durations into sets (at arming).
+use crate::layout::{Layout, table_group_rate};
+use freedrop_shared::wire::{Axis, EventKind, SensorKind};
+use micromath::F32Ext;
+
+/// The departure a set must show from the rest vector to count, g (|f − f₀|, all three axes):
+/// a floor under [`NOISE_K`] × the rest noise. Below the smallest step of the report's runs
+/// (run 206: 2.2 g) with room for the step's own noise; far above the ADXL375's noise (0.16 g
+/// per axis over its 1 kHz bandwidth).
+pub const STEP_G: f32 = 1.0;
+/// ... and it must exceed this many times the rest noise (the rms of |f − f₀| while at rest,
+/// all three axes together): 4 × √3 σ ≈ 6.9 σ per axis for equal axes, a χ²₃ tail of 2·10⁻¹⁰
+/// per independent reading.
+pub const NOISE_K: f32 = 4.0;
+/// Time constant of the rest vector's and the rest noise's running averages, s (a plain mean
+/// of the sets so far until that many sets are in it).
+pub const REST_TAU_S: f32 = 0.020;
+/// The store counts as at rest when the rest vector's magnitude is within this of 1 g (a
+/// held store reads gravity's reaction; a store already moving at arming — the HIL's drops
+/// that start at the release — does not qualify), g.
+pub const REST_TOLERANCE_G: f32 = 0.25;
+/// How long the store must have been at rest before a departure counts, s (and at least
+/// [`MIN_REST_SETS`]): the reference is then the mean of that many sets.
+pub const MIN_REST_S: f32 = 0.010;
+/// The fewest sets of rest before a departure counts.
+pub const MIN_REST_SETS: u32 = 16;
+/// How long the departure must last, s (and at least [`MIN_CONFIRM_SETS`]): a shock shorter
+/// than this is not a release.
+pub const CONFIRM_S: f32 = 0.0005;
+/// The fewest sets the departure must last.
+pub const MIN_CONFIRM_SETS: u32 = 2;
+
+/// The cg triad's channels: the first accelerometer channel on each body axis at the cg
+/// (location 0, 0, 0), their scales and offsets (counts → g), and the part's output rate.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Triad {
+    channel: [usize; 3],
+    scale: [f32; 3],
+    offset: [f32; 3],
+    /// samples per second of the part (table group's rate; u32::MAX: every set)
+    part_hz: u32,
+}
+
+impl Triad {
+    fn find(layout: &Layout) -> Option<Triad> {
+        let mut t = Triad {
+            channel: [usize::MAX; 3],
+            scale: [0.0; 3],
+            offset: [0.0; 3],
+            part_hz: u32::MAX,
+        };
+        for (i, ch) in layout.iter().enumerate() {
+            let axis = match ch.axis {
+                Axis::X => 0,
+                Axis::Y => 1,
+                Axis::Z => 2,
+                _ => continue,
+            };
+            if ch.kind != SensorKind::Accelerometer || ch.location != [0.0; 3] {
+                continue;
+            }
+            if let (Some(c), Some(s), Some(o)) = (
+                t.channel.get_mut(axis),
+                t.scale.get_mut(axis),
+                t.offset.get_mut(axis),
+            ) && *c == usize::MAX
+            {
+                *c = i;
+                *s = ch.scale;
+                *o = ch.offset;
+                t.part_hz = t
+                    .part_hz
+                    .min(table_group_rate(ch.group).unwrap_or(u32::MAX));
+            }
+        }
+        t.channel.iter().all(|&c| c != usize::MAX).then_some(t)
+    }
+}
+
+/// The accelerometer release detector of one arming (see the module's rule).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ReleaseDetector {
+    triad: Option<Triad>,
+    /// marked (or nothing to look at): no more work this arming
+    done: bool,
+    /// the rest vector, g
+    f0: [f32; 3],
+    /// mean square of |f − f₀| at rest, g²
+    var: f32,
+    /// sets in the running averages (up to `tau_sets`)
+    n: u32,
+    /// consecutive sets with the rest vector within [`REST_TOLERANCE_G`] of 1 g (up to
+    /// `min_rest`)
+    still: u32,
+    /// sets in the current departure, and the index of its first
+    run: u32,
+    first: u32,
+    // per rate (set at arming)
+    tau_sets: u32,
+    alpha: f32,
+    min_rest: u32,
+    confirm: u32,
+    lag: u32,
+}
+
+impl ReleaseDetector {
+    /// A detector over `layout`'s cg triad (none: it never marks anything), not armed.
+    pub fn new(layout: &Layout) -> ReleaseDetector {
+        ReleaseDetector {
+            triad: Triad::find(layout),
+            done: true,
+            f0: [0.0; 3],
+            var: 0.0,
+            n: 0,
+            still: 0,
+            run: 0,
+            first: 0,
+            tau_sets: 1,
+            alpha: 1.0,
+            min_rest: MIN_REST_SETS,
+            confirm: MIN_CONFIRM_SETS,
+            lag: 0,
+        }
+    }
+
+    /// Start looking afresh at `rate_hz` sets per second (at arming).
+    pub fn arm(&mut self, rate_hz: u32) {
+        let r = rate_hz.max(1) as f32;
+        let sets = |s: f32| F32Ext::ceil(s * r) as u32;
+        self.done = self.triad.is_none();
+        self.f0 = [0.0; 3];
+        self.var = 0.0;
+        self.n = 0;
+        self.still = 0;
+        self.run = 0;
+        self.first = 0;
+        self.tau_sets = sets(REST_TAU_S).max(1);
+        self.alpha = 1.0 / self.tau_sets as f32;
+        self.min_rest = sets(MIN_REST_S).max(MIN_REST_SETS);
+        self.confirm = sets(CONFIRM_S).max(MIN_CONFIRM_SETS);
+        // a part read slower than the sets holds each reading for 1/part_hz: the step shows
+        // at the first reading after it, on average half that late
+        self.lag = match self.triad {
+            Some(t) if t.part_hz < rate_hz => F32Ext::round(r / (2.0 * t.part_hz as f32)) as u32,
+            _ => 0,
+        };
+    }
+
+    /// Whether the release has been marked this arming (or there is nothing to look at).
+    pub fn is_done(&self) -> bool {
+        self.done
+    }
+
+    /// The rest noise, g rms of |f − f₀| (for tests and diagnostics).
+    pub fn rest_noise_g(&self) -> f32 {
+        F32Ext::sqrt(self.var)
+    }
+
+    /// The rest vector, g.
+    pub fn rest_g(&self) -> [f32; 3] {
+        self.f0
+    }
+
+    /// Look at set `index`: the estimated release index once the departure is confirmed
+    /// (earlier than `index`), else None.
+    #[inline]
+    pub fn update<const C: usize>(&mut self, index: u32, set: &[i16; C]) -> Option<u32> {
+        if self.done {
+            return None;
+        }
+        let t = self.triad?;
+        let [cx, cy, cz] = t.channel;
+        let (Some(&x), Some(&y), Some(&z)) = (set.get(cx), set.get(cy), set.get(cz)) else {
+            return None;
+        };
+        let [sx, sy, sz] = t.scale;
+        let [ox, oy, oz] = t.offset;
+        let f = [
+            f32::from(x) * sx + ox,
+            f32::from(y) * sy + oy,
+            f32::from(z) * sz + oz,
+        ];
+        let d = [f[0] - self.f0[0], f[1] - self.f0[1], f[2] - self.f0[2]];
+        let e = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+        if self.n == 0 {
+            self.f0 = f;
+            self.n = 1;
+            return None;
+        }
+        let threshold = (NOISE_K * NOISE_K * self.var).max(STEP_G * STEP_G);
+        if e > threshold && self.still >= self.min_rest {
+            if self.run == 0 {
+                self.first = index;
+            }
+            self.run += 1;
+            if self.run >= self.confirm {
+                self.done = true;
+                return Some(self.first.wrapping_sub(self.lag));
+            }
+            return None;
+        }
+        self.run = 0;
+        // the running averages: the mean of the sets so far, then exponential
+        let a = if self.n < self.tau_sets {
+            self.n += 1;
+            1.0 / self.n as f32
+        } else {
+            self.alpha
+        };
+        self.f0 = [
+            self.f0[0] + a * d[0],
+            self.f0[1] + a * d[1],
+            self.f0[2] + a * d[2],
+        ];
+        self.var += a * (e - self.var);
+        let m = self.f0[0] * self.f0[0] + self.f0[1] * self.f0[1] + self.f0[2] * self.f0[2];
+        const LO: f32 = (1.0 - REST_TOLERANCE_G) * (1.0 - REST_TOLERANCE_G);
+        const HI: f32 = (1.0 + REST_TOLERANCE_G) * (1.0 + REST_TOLERANCE_G);
+        self.still = if (LO..=HI).contains(&m) {
+            self.still.saturating_add(1)
+        } else {
+            0
+        };
+        None
+    }
+}
+
+/// The event the detector's mark goes out as.
+pub fn event_kind() -> EventKind {
+    EventKind::Release
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::layout::{gyro_free_6, nose_9, standard_9};
+    use std::vec::Vec;
+
+    /// A seeded Gaussian source (xorshift64*, Box–Muller).
+    struct Noise(u64);
+    impl Noise {
+        fn uniform(&mut self) -> f64 {
+            self.0 ^= self.0 >> 12;
+            self.0 ^= self.0 << 25;
+            self.0 ^= self.0 >> 27;
+            ((self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+        }
+        fn gauss(&mut self) -> f64 {
+            let (u, v) = (self.uniform(), self.uniform());
+            (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
+        }
+    }
+
+    /// Sets of `layout` whose cg triad reads `f(i)` g with σ g of noise per axis, the part
+    /// updating every `hold` sets.
+    fn sets(
+        layout: &Layout,
+        n: usize,
+        sigma: f64,
+        hold: usize,
+        seed: u64,
+        f: impl Fn(usize) -> [f64; 3],
+    ) -> Vec<[i16; 9]> {
+        let t = Triad::find(layout).unwrap();
+        let mut r = Noise(seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1);
+        let mut out = Vec::with_capacity(n);
+        let mut held = [0i16; 3];
+        for i in 0..n {
+            if i % hold == 0 {
+                let v = f(i);
+                for a in 0..3 {
+                    let g = v[a] + sigma * r.gauss();
+                    held[a] = (g / f64::from(t.scale[a])).round().clamp(-4095.0, 4095.0) as i16;
+                }
+            }
+            let mut s = [0i16; 9];
+            for a in 0..3 {
+                s[t.channel[a]] = held[a];
+            }
+            out.push(s);
+        }
+        out
+    }
+
+    fn first_mark(d: &mut ReleaseDetector, sets: &[[i16; 9]]) -> Option<(u32, u32)> {
+        sets.iter()
+            .enumerate()
+            .find_map(|(i, s)| d.update(i as u32, s).map(|at| (at, i as u32)))
+    }
+
+    // at rest on the hooks, store pitched 8° nose up: −g in body axes
+    const REST: [f64; 3] = [0.139, 0.0, -0.990];
+    // run 206 just after release (the smallest step of the report's runs), and run 204
+    const STEP_206: [f64; 3] = [-0.407, 0.0, 1.090];
+    const STEP_204: [f64; 3] = [-2.317, 0.0, 4.467];
+
+    #[test]
+    fn a_step_in_specific_force_is_marked_at_its_first_set() {
+        let l = standard_9([0.96, 0.0, 0.0]);
+        for (rate, hold, lag) in [(2_000u32, 1usize, 0u32), (10_000, 3, 2)] {
+            for step in [STEP_206, STEP_204] {
+                for seed in 0..20 {
+                    let release = 700 + seed as usize * 3;
+                    let s = sets(&l, 2000, 0.16, hold, seed, |i| {
+                        if i >= release { step } else { REST }
+                    });
+                    let mut d = ReleaseDetector::new(&l);
+                    d.arm(rate);
+                    let (at, seen) = first_mark(&mut d, &s).expect("marked");
+                    // the part shows the step at its first update at or after the release
+                    let shown = release.div_ceil(hold) * hold;
+                    assert_eq!(at, shown as u32 - lag, "rate {rate} seed {seed}");
+                    assert_eq!(seen, at + lag + d.confirm - 1);
+                    assert!(d.is_done());
+                    assert_eq!(d.update(seen + 1, &s[0]), None, "once per arming");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_rest_vector_and_noise_are_learned() {
+        let l = standard_9([0.96, 0.0, 0.0]);
+        let s = sets(&l, 4000, 0.16, 1, 3, |_| REST);
+        let mut d = ReleaseDetector::new(&l);
+        d.arm(10_000);
+        assert_eq!(first_mark(&mut d, &s), None);
+        let f0 = d.rest_g();
+        for a in 0..3 {
+            assert!((f64::from(f0[a]) - REST[a]).abs() < 0.03, "{f0:?}");
+        }
+        // √3·0.16 = 0.277 g (micromath's square root is good to 5 %)
+        let n = f64::from(d.rest_noise_g());
+        assert!((n / 0.277 - 1.0).abs() < 0.12, "{n}");
+    }
+
+    #[test]
+    fn noise_alone_is_never_marked() {
+        // 10 s at rest at 10,000 sets/s per seed, the ADXL375's noise and a noisier part
+        let l = standard_9([0.96, 0.0, 0.0]);
+        for (sigma, hold, seeds) in [(0.16, 3usize, 10u64), (0.30, 1, 10)] {
+            for seed in 0..seeds {
+                let s = sets(&l, 100_000, sigma, hold, 100 + seed, |_| REST);
+                let mut d = ReleaseDetector::new(&l);
+                d.arm(10_000);
+                assert_eq!(first_mark(&mut d, &s), None, "σ {sigma} seed {seed}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_short_shock_is_not_a_release() {
+        let l = standard_9([0.96, 0.0, 0.0]);
+        // 0.3 ms of 20 g (three sets at 10,000 sets/s): shorter than CONFIRM_S
+        let s = sets(&l, 3000, 0.0, 1, 0, |i| {
+            if (1000..1003).contains(&i) {
+                [0.0, 20.0, 0.0]
+            } else {
+                REST
+            }
+        });
+        let mut d = ReleaseDetector::new(&l);
+        d.arm(10_000);
+        assert_eq!(first_mark(&mut d, &s), None);
+    }
+
+    #[test]
+    fn a_store_not_at_rest_at_arming_is_not_marked() {
+        // armed after the release (the HIL's drops that start at it): 5 g, then the ejector's
+        // end; and armed in a 2 g pull, then a step
+        let l = standard_9([0.96, 0.0, 0.0]);
+        for (before, after) in [(STEP_204, [-1.9, 0.0, 1.15]), ([0.0, 0.0, -2.0], STEP_204)] {
+            let s = sets(
+                &l,
+                3000,
+                0.16,
+                1,
+                1,
+                |i| if i < 1500 { before } else { after },
+            );
+            let mut d = ReleaseDetector::new(&l);
+            d.arm(10_000);
+            assert_eq!(first_mark(&mut d, &s), None);
+        }
+        // a release too soon after arming (less than MIN_REST_S of rest) is not marked either
+        let s = sets(
+            &l,
+            3000,
+            0.16,
+            1,
+            1,
+            |i| if i < 50 { REST } else { STEP_204 },
+        );
+        let mut d = ReleaseDetector::new(&l);
+        d.arm(10_000);
+        assert_eq!(first_mark(&mut d, &s), None);
+    }
+
+    #[test]
+    fn the_cg_triad_is_found_by_kind_axis_and_place() {
+        let t = Triad::find(&standard_9([0.96, 0.0, 0.0])).unwrap();
+        assert_eq!(t.channel, [0, 1, 2]);
+        assert_eq!(t.part_hz, crate::drivers::adxl375::OUTPUT_RATE_HZ);
+        // run 205: the analog triad at the cg, read every set
+        let t = Triad::find(&nose_9([0.96, 0.0, 0.0])).unwrap();
+        assert_eq!(t.channel, [6, 7, 8]);
+        assert_eq!(t.part_hz, u32::MAX);
+        // no cg triad: never marks anything
+        let l = gyro_free_6(0.96, -0.96, 0.09);
+        assert!(Triad::find(&l).is_none());
+        let mut d = ReleaseDetector::new(&l);
+        d.arm(10_000);
+        assert!(d.is_done());
+        assert_eq!(d.update(0, &[0i16; 6]), None);
+    }
+
+    #[test]
+    fn thresholds_are_in_g_whatever_the_scale() {
+        // the same step through a triad with twice the counts per g
+        let mut l = standard_9([0.96, 0.0, 0.0]);
+        for c in l.iter_mut().take(3) {
+            c.scale /= 2.0;
+            c.saturation = 8191;
+        }
+        let s = sets(
+            &l,
+            2000,
+            0.16,
+            1,
+            4,
+            |i| if i >= 800 { STEP_206 } else { REST },
+        );
+        let mut d = ReleaseDetector::new(&l);
+        d.arm(2_000);
+        assert_eq!(first_mark(&mut d, &s).map(|m| m.0), Some(800));
+        // a 0.8 g step (below STEP_G) is not a release at either scale
+        let small = [REST[0], REST[1], REST[2] + 0.8];
+        for layout in [l, standard_9([0.96, 0.0, 0.0])] {
+            let s = sets(&layout, 2000, 0.0, 1, 4, |i| {
+                if i >= 800 { small } else { REST }
+            });
+            let mut d = ReleaseDetector::new(&layout);
+            d.arm(2_000);
+            assert_eq!(first_mark(&mut d, &s), None);
+        }
+    }
+
+    /// The sets of a Vec, one a tick.
+    struct Feed(Vec<[i16; 9]>, usize);
+    impl crate::source::SampleSource<9> for Feed {
+        fn read(&mut self, out: &mut [i16; 9]) -> Result<(), crate::source::Fault> {
+            if let Some(s) = self.0.get(self.1) {
+                *out = *s;
+            }
+            self.1 += 1;
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn the_sampler_sends_the_input_s_first_edge_and_the_accelerometers_mark() {
+        use crate::config::Config;
+        use crate::record::Record;
+        use crate::sampler::Sampler;
+        use freedrop_shared::wire::Encoding;
+        let l = standard_9([0.96, 0.0, 0.0]);
+        let cfg = Config {
+            model_id: "T",
+            sample_rate_hz: 10_000,
+            block_len: 128,
+            encoding: Encoding::Raw,
+            description_every_us: 1_000_000,
+            housekeeping_every_us: 1_000_000,
+        };
+        let release = 1_000u32;
+        let s = sets(&l, 2_000, 0.16, 3, 9, |i| {
+            if i >= release as usize {
+                STEP_206
+            } else {
+                REST
+            }
+        });
+        for arming in 0..2 {
+            let mut record: std::boxed::Box<Record<9, 64>> = std::boxed::Box::default();
+            let mut sampler = Sampler::new(Feed(s.clone(), 0), &l, &cfg, &mut record);
+            sampler.arm(0);
+            let mut events = Vec::new();
+            for i in 0..2_000u32 {
+                let now = u64::from(i) * 100;
+                // the breakwire bounces: four edges 0.2 ms apart (only the second arming)
+                if arming == 1 && (release..release + 8).contains(&i) && i % 2 == 0 {
+                    sampler.release(now);
+                }
+                sampler.tick(now);
+                while let Some(e) = sampler.take_event() {
+                    events.push((e.time_us, e.event.sample, e.event.kind));
+                }
+            }
+            let releases: Vec<_> = events
+                .iter()
+                .filter(|e| matches!(e.2, EventKind::Release))
+                .collect();
+            // 1,000 shown at the part's update at 1,002 (3-set hold), less the mean hold of 2
+            let mark = (1_002 - 2, 100 * (1_002 - 2));
+            if arming == 0 {
+                assert_eq!(releases.len(), 1, "{events:?}");
+                assert_eq!((releases[0].1, releases[0].0), (mark.0, mark.1));
+            } else {
+                // the input's first edge, then the accelerometers' mark (later, and earlier)
+                assert_eq!(releases.len(), 2, "{events:?}");
+                assert_eq!((releases[0].1, releases[0].0), (release, 100_000));
+                assert_eq!((releases[1].1, releases[1].0), (mark.0, mark.1));
+            }
+        }
+    }
+}
