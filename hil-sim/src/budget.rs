@@ -87,6 +87,13 @@ pub struct Trajectory {
 /// own, so every sample instant is an integration instant: the truth is exact to the
 /// integrator's accuracy, never interpolated.
 pub fn trajectory(case: &Case, rate_hz: f64) -> Result<Trajectory, SimError> {
+    trajectory_held(case, rate_hz, 0)
+}
+
+/// [`trajectory`] after `hold` sets of the store held on its hooks, at rest
+/// ([`Simulation::held_sample`], TIME −hold/rate … −1/rate): the release is at set `hold`
+/// (TIME 0), and the sets before it are what an armed store reads while it waits.
+pub fn trajectory_held(case: &Case, rate_hz: f64, hold: u64) -> Result<Trajectory, SimError> {
     let mut sim = Simulation::new(case)?;
     let interval = 1.0 / rate_hz;
     let k = (interval / case.simulation.dt).ceil().max(1.0);
@@ -94,7 +101,12 @@ pub fn trajectory(case: &Case, rate_hz: f64) -> Result<Trajectory, SimError> {
     let steps_per_sample = k as u64;
     let sets = (case.simulation.duration * rate_hz).floor();
     // each set: a truth row, nine true values and nine counts
-    check_values("the sample sets", sets, sim.columns().len() + 18).map_err(SimError::TooLarge)?;
+    check_values(
+        "the sample sets",
+        sets + hold as f64,
+        sim.columns().len() + 18,
+    )
+    .map_err(SimError::TooLarge)?;
     let n = sets as u64;
     let mut t = Trajectory {
         rate_hz,
@@ -102,6 +114,11 @@ pub fn trajectory(case: &Case, rate_hz: f64) -> Result<Trajectory, SimError> {
         rows: vec![],
         samples: vec![],
     };
+    for j in 0..hold {
+        let x = sim.held_sample(-((hold - j) as f64) * interval);
+        t.rows.push(sim.values(&x));
+        t.samples.push(x);
+    }
     for i in 0..n {
         if i > 0 {
             for _ in 0..steps_per_sample {
@@ -125,6 +142,22 @@ pub fn sample_drop(
 ) -> Result<Sampled, SimError> {
     Ok(read_sensors(
         &trajectory(case, rate_hz)?,
+        case,
+        layout,
+        seed,
+    ))
+}
+
+/// [`sample_drop`] after `hold` sets of the store at rest on its hooks ([`trajectory_held`]).
+pub fn sample_drop_held(
+    case: &Case,
+    layout: &Layout,
+    rate_hz: f64,
+    seed: u64,
+    hold: u64,
+) -> Result<Sampled, SimError> {
+    Ok(read_sensors(
+        &trajectory_held(case, rate_hz, hold)?,
         case,
         layout,
         seed,

@@ -20,8 +20,11 @@ pub struct RemoteSpec {
     pub setup: Setup,
     /// The sets to feed, by index.
     pub counts: Vec<[i16; 9]>,
-    /// Index of the set at which the release input opens.
-    pub release_at: Option<u32>,
+    /// Indices of the sets at which the release input has an edge (none: not connected; more
+    /// than one: it bounces), in order.
+    pub release_at: Vec<u32>,
+    /// When the burn bolt fires (its arc garbles the link), s from the first set.
+    pub release_s: f64,
     /// The link model applied to the telemetry as it arrives.
     pub link: LinkSpec,
     /// After the run, ask for replays of every gap ([`crate::replay`]: up to 40 rounds).
@@ -243,11 +246,7 @@ where
         armed_us: None,
         clock_s: 0.0,
     };
-    if spec.release_at.is_some() {
-        link.channel.release(
-            f64::from(spec.release_at.unwrap_or(0)) / f64::from(spec.setup.rate_hz.max(1)),
-        );
-    }
+    link.channel.release(spec.release_s);
     // The target may have booted before we listened: the setup goes now and again on Hello.
     port.send(&ToTarget::Setup(spec.setup))?;
     let mut stop_sent = false;
@@ -296,7 +295,12 @@ where
                 let end = first.saturating_add(u32::from(count)).min(total);
                 let mut k = first;
                 while k < end {
-                    let n = (end - k).min(MAX_BATCH as u32);
+                    let mut n = (end - k).min(MAX_BATCH as u32);
+                    // a batch carries one edge of the release input: end it before a second
+                    let mut edges = spec.release_at.iter().filter(|&&r| r >= k && r < k + n);
+                    if let (Some(_), Some(&second)) = (edges.next(), edges.next()) {
+                        n = second - k;
+                    }
                     for (dst, set) in sets
                         .chunks_exact_mut(9)
                         .zip(spec.counts.iter().skip(k as usize).take(n as usize))
@@ -316,7 +320,8 @@ where
                     })?;
                     let release = spec
                         .release_at
-                        .filter(|&r| r >= k && r < k + n)
+                        .iter()
+                        .find(|&&r| r >= k && r < k + n)
                         .map(|r| (r - k) as u16);
                     port.send(&ToTarget::Sets {
                         first: k,

@@ -2,7 +2,7 @@
 //! the firmware's own sampling core (linked in-process) samples and streams, the link model
 //! carries the bytes, the ground decoder decodes them — and every figure is compared with the
 //! truth.
-use crate::budget::{Feed, Sampled, layout_for, sample_drop};
+use crate::budget::{Feed, Sampled, layout_for, sample_drop_held};
 use crate::channel::{Channel, LinkSpec, Uart};
 use crate::sim::SimError;
 use freedrop_firmware::config::Config;
@@ -33,6 +33,54 @@ pub struct RunConfig {
     pub replay: bool,
     /// Seed of the sensor noise.
     pub seed: u64,
+}
+
+/// What the firmware's release input sees.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum ReleaseInput {
+    /// Wired: one edge at the release.
+    #[default]
+    Input,
+    /// Not connected: no edge; the firmware's accelerometer fallback alone marks the release.
+    None,
+    /// Wired, and its contact bounces: an edge at the release and [`BOUNCES_MS`] after it.
+    Bounce,
+}
+
+/// A bouncing release input's later edges, ms after the release (the first edge is at it).
+pub const BOUNCES_MS: [f64; 4] = [0.3, 0.7, 1.2, 2.0];
+
+/// How the drop's release is presented to the firmware.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ReleaseSpec {
+    /// The release input.
+    pub input: ReleaseInput,
+    /// How long the store sits armed on its hooks before the release, s (0: the drop starts
+    /// at the release, as the runs always have; the accelerometer fallback needs the store at
+    /// rest first, `docs/release-detection.md`).
+    pub hold_s: f64,
+}
+
+impl ReleaseSpec {
+    /// Sets of the hold at `rate_hz`: the truth's release index.
+    pub fn hold_sets(&self, rate_hz: f64) -> u32 {
+        (self.hold_s.max(0.0) * rate_hz).round() as u32
+    }
+
+    /// The sets at which the release input has an edge, the release at `at`.
+    pub fn edges(&self, at: u32, rate_hz: f64) -> Vec<u32> {
+        match self.input {
+            ReleaseInput::Input => vec![at],
+            ReleaseInput::None => vec![],
+            ReleaseInput::Bounce => std::iter::once(at)
+                .chain(
+                    BOUNCES_MS
+                        .iter()
+                        .map(|ms| at + (ms * 1e-3 * rate_hz).round().max(1.0) as u32),
+                )
+                .collect(),
+        }
+    }
 }
 
 /// Where the firmware runs.
@@ -115,6 +163,10 @@ pub struct RunOutput {
     pub replay_rounds: u32,
     /// Model time the run took, s (drop, drain and replays).
     pub model_time_s: f64,
+    /// The truth's release: the index of the set at TIME 0 (the hold's length).
+    pub release_truth: u32,
+    /// The sets at which the release input had an edge.
+    pub release_edges: Vec<u32>,
 }
 
 /// Run a case through the chain with the firmware in-process. `progress(done, total)` is
@@ -124,9 +176,24 @@ pub fn run_inproc(
     cfg: &RunConfig,
     progress: impl FnMut(u64, u64),
 ) -> Result<RunOutput, SimError> {
+    run_inproc_with(case, cfg, &ReleaseSpec::default(), progress)
+}
+
+/// [`run_inproc`] with the release presented as `rel` says (a hold before it, the input
+/// wired, disconnected or bouncing).
+pub fn run_inproc_with(
+    case: &Case,
+    cfg: &RunConfig,
+    rel: &ReleaseSpec,
+    progress: impl FnMut(u64, u64),
+) -> Result<RunOutput, SimError> {
     let layout = layout_for(case);
-    let sampled = sample_drop(case, &layout, cfg.rate_hz, cfg.seed)?;
-    Ok(run_inproc_sampled(case, cfg, sampled, progress))
+    let hold = rel.hold_sets(cfg.rate_hz);
+    let sampled = sample_drop_held(case, &layout, cfg.rate_hz, cfg.seed, u64::from(hold))?;
+    let edges = rel.edges(hold, cfg.rate_hz);
+    Ok(run_inproc_released(
+        case, cfg, sampled, hold, &edges, progress,
+    ))
 }
 
 /// [`run_inproc`] on a drop already sampled through the sensor models (the sizing study
@@ -136,6 +203,19 @@ pub fn run_inproc_sampled(
     case: &Case,
     cfg: &RunConfig,
     sampled: Sampled,
+    progress: impl FnMut(u64, u64),
+) -> RunOutput {
+    run_inproc_released(case, cfg, sampled, 0, &[0], progress)
+}
+
+/// [`run_inproc_sampled`] with the release at set `release` (the burn-bolt burst on the link)
+/// and the release input's edges at `edges`.
+fn run_inproc_released(
+    case: &Case,
+    cfg: &RunConfig,
+    sampled: Sampled,
+    release: u32,
+    edges: &[u32],
     mut progress: impl FnMut(u64, u64),
 ) -> RunOutput {
     let layout = layout_for(case);
@@ -161,10 +241,12 @@ pub fn run_inproc_sampled(
     t.arm(0);
     for i in 0..n {
         let now = (i as f64 * dt_us).round() as u64;
-        if i == 0 {
-            // the trajectory starts at release: the burn bolt fires as sampling starts
+        if edges.contains(&(i as u32)) {
             t.release(now);
-            channel.release(0.0);
+        }
+        if i == u64::from(release) {
+            // the burn bolt fires (its arc garbles the link)
+            channel.release(i as f64 / cfg.rate_hz);
         }
         t.tick(now);
         uart.advance(now as f64 * 1e-6);
@@ -239,6 +321,8 @@ pub fn run_inproc_sampled(
         counters,
         replay_rounds: rounds,
         model_time_s: now as f64 * 1e-6,
+        release_truth: release,
+        release_edges: edges.to_vec(),
     }
 }
 
@@ -252,13 +336,35 @@ pub fn run_remote(
     cfg: &RunConfig,
     target: &Target,
     defmt_log: &std::path::Path,
+    progress: impl FnMut(u64, u64),
+) -> Result<RunOutput, RunError> {
+    run_remote_with(
+        case,
+        cfg,
+        &ReleaseSpec::default(),
+        target,
+        defmt_log,
+        progress,
+    )
+}
+
+/// [`run_remote`] with the release presented as `rel` says (a hold before it, the input
+/// wired, disconnected or bouncing).
+pub fn run_remote_with(
+    case: &Case,
+    cfg: &RunConfig,
+    rel: &ReleaseSpec,
+    target: &Target,
+    defmt_log: &std::path::Path,
     mut progress: impl FnMut(u64, u64),
 ) -> Result<RunOutput, RunError> {
     use crate::remote::{Qemu, RemoteSpec, drive};
     use freedrop_shared::hil::Setup;
     let layout = layout_for(case);
     let (kind, nose_ft) = crate::budget::layout_kind(case);
-    let sampled = sample_drop(case, &layout, cfg.rate_hz, cfg.seed)?;
+    let hold = rel.hold_sets(cfg.rate_hz);
+    let sampled = sample_drop_held(case, &layout, cfg.rate_hz, cfg.seed, u64::from(hold))?;
+    let edges = rel.edges(hold, cfg.rate_hz);
     let spec = RemoteSpec {
         setup: Setup {
             rate_hz: cfg.rate_hz as u32,
@@ -270,14 +376,14 @@ pub fn run_remote(
             arm: true,
         },
         counts: sampled.counts.clone(),
-        // the trajectory starts at release: the burn bolt fires as sampling starts
-        release_at: Some(0),
+        release_at: edges.clone(),
+        release_s: f64::from(hold) / cfg.rate_hz,
         link: cfg.link.clone(),
         replay: cfg.replay,
         timeout_s: 30.0,
     };
     let out = match target {
-        Target::Inproc => return Ok(run_inproc(case, cfg, &mut progress)?),
+        Target::Inproc => return Ok(run_inproc_with(case, cfg, rel, &mut progress)?),
         Target::Qemu { elf } => {
             let q = Qemu::start(elf, defmt_log)?;
             let io = |source| crate::remote::RemoteError::Io {
@@ -335,6 +441,8 @@ pub fn run_remote(
         },
         replay_rounds: out.replay_rounds,
         model_time_s: last.elapsed_ns as f64 * 1e-9,
+        release_truth: hold,
+        release_edges: edges,
     })
 }
 
@@ -455,6 +563,54 @@ pub struct Summary {
     pub channels: Vec<ChannelError>,
     /// What a remote target reported of its work.
     pub target_work: Option<TargetWork>,
+    /// The release: the truth's and the firmware's marks of it.
+    pub release: ReleaseSummary,
+}
+
+/// The release against the truth: where the simulator released the store and what the
+/// ground decoded of the firmware's Release events (from the input, from the accelerometer
+/// fallback).
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct ReleaseSummary {
+    /// The truth's release: the index of the set at TIME 0.
+    pub truth_sample: u32,
+    /// The sets at which the release input had an edge.
+    pub input_edges: Vec<u32>,
+    /// Release events from the input, decoded: their sample indices.
+    pub input: Vec<u64>,
+    /// Release events from the accelerometers, decoded: their sample indices.
+    pub accelerometers: Vec<u64>,
+    /// The first accelerometer mark − the truth, ms.
+    pub accelerometer_error_ms: Option<f64>,
+}
+
+/// Whether a decoded Release came from the accelerometer fallback (None: not a Release).
+fn release_from_accelerometers(kind: &freedrop_shared::wire::EventKind) -> Option<bool> {
+    match kind {
+        freedrop_shared::wire::EventKind::Release => Some(false),
+        _ => None,
+    }
+}
+
+/// The release of a run against its truth.
+pub fn release_summary(rate_hz: f64, out: &RunOutput) -> ReleaseSummary {
+    let mut r = ReleaseSummary {
+        truth_sample: out.release_truth,
+        input_edges: out.release_edges.clone(),
+        ..ReleaseSummary::default()
+    };
+    for e in out.assembly.events.iter().filter(|e| !e.replay) {
+        match release_from_accelerometers(&e.kind) {
+            Some(true) => r.accelerometers.push(e.sample),
+            Some(false) => r.input.push(e.sample),
+            None => {}
+        }
+    }
+    r.accelerometer_error_ms = r
+        .accelerometers
+        .first()
+        .map(|&a| (a as f64 - f64::from(out.release_truth)) / rate_hz * 1e3);
+    r
 }
 
 /// One sensor group of the run: what the firmware took, what the ground received and lost.
@@ -604,6 +760,7 @@ pub fn summarise(case: &Case, cfg: &RunConfig, out: &RunOutput) -> Summary {
         frames_good: out.deframer.stats.frames_good,
         frames_bad: out.deframer.stats.frames_bad,
         channels,
+        release: release_summary(cfg.rate_hz, out),
         target_work: out.target_report.map(|r| {
             let n = f64::from(r.counters.sampled.max(1));
             // (the HIL port's receive time is outside elapsed_ns: the target's clock holds)

@@ -91,6 +91,25 @@ impl Summary {
             ]);
         }
         out += &t.render();
+        let r = &self.release;
+        if r.truth_sample > 0 || r.input_edges != [0] || !r.accelerometers.is_empty() {
+            let list = |v: &[u64]| {
+                if v.is_empty() {
+                    "none".to_string()
+                } else {
+                    v.iter().map(u64::to_string).collect::<Vec<_>>().join(", ")
+                }
+            };
+            out += &format!(
+                "release: truth at set {}; input events at {}; accelerometer events at {}{}\n",
+                r.truth_sample,
+                list(&r.input),
+                list(&r.accelerometers),
+                r.accelerometer_error_ms
+                    .map(|e| format!(" ({e:+.3} ms from the truth)"))
+                    .unwrap_or_default()
+            );
+        }
         if let Some(w) = &self.target_work {
             out += &format!(
                 "target work per set: sample interrupt {:.0} ns, main loop {:.0} ns, HIL port {:.0} ns (QEMU: instructions); {} stalls waiting for the host\n",
@@ -148,6 +167,11 @@ mod tests {
                 saturated: 0,
             }],
             target_work: None,
+            release: crate::run::ReleaseSummary {
+                input_edges: vec![0],
+                input: vec![0],
+                ..Default::default()
+            },
         };
         assert_eq!(
             s.text(0.258, 1.5, Path::new("out/run-204")),

@@ -357,6 +357,32 @@ impl Simulation {
         }
     }
 
+    /// The store held on its hooks before the release, at time `t` (< 0), from the release's
+    /// state (call it before the first step): at rest relative to the aircraft, so no
+    /// acceleration and no rates — the hooks take the air loads and the weight (RXB… here are
+    /// the hooks' reaction), the ejector has not fired — and every accelerometer reads
+    /// gravity's reaction (Eq. 19 with DUBBI = 0, ω = 0; Eq. 20 adds nothing).
+    pub fn held_sample(&self, t: f64) -> Sample {
+        let mut x = self.sample();
+        let be = trnbe(&trn_from_euler_parameters(&x.state.e), &self.model.trnie);
+        let zero = Vector3::zeros();
+        x.t = t;
+        x.state.w = zero;
+        x.dv_b = zero;
+        x.dw = zero;
+        x.ga_cg = measured_acceleration(&zero, &zero, &x.v_b, &be, self.model.gg);
+        for g in &mut x.ga_points {
+            *g = x.ga_cg;
+        }
+        let l = &mut x.loads;
+        l.f_ej = zero;
+        l.m_ej = zero;
+        l.stroke = 0.0;
+        l.f_r = -(l.f_aero + l.weight);
+        l.m_r = -l.m_aero;
+        x
+    }
+
     /// The output columns: name and the property the inverse law scales it by.
     pub fn columns(&self) -> Vec<(String, Property)> {
         use Property::*;

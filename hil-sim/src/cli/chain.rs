@@ -3,7 +3,7 @@
 use super::{Failure, progress_bar, write_stdout};
 use crate::channel::LinkSpec;
 use crate::limits::{MAX_BAUD, MIN_BAUD, parse_rate};
-use crate::run::{RunConfig, RunError, Target, run_remote};
+use crate::run::{ReleaseInput, ReleaseSpec, RunConfig, RunError, Target, run_remote_with};
 use crate::run_dir::write_run_dir;
 use clap::Args;
 use freedrop_ground::case::CaseArgs;
@@ -18,6 +18,20 @@ pub enum EncodingArg {
     Raw,
     Compressed,
 }
+
+/// `--release-input`: what the firmware's release input sees (variants undocumented: clap
+/// would list them one per line).
+#[allow(missing_docs)]
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub enum ReleaseInputArg {
+    Input,
+    None,
+    Bounce,
+}
+
+/// The hold before the release when `--hold` is not given with the input not wired or
+/// bouncing, s: what the accelerometer fallback needs (10 ms of rest) with room to spare.
+pub const FALLBACK_HOLD_S: f64 = 0.05;
 
 /// `--target`: where the firmware runs.
 #[derive(Clone, Debug, PartialEq)]
@@ -95,6 +109,16 @@ pub struct RunArgs {
     /// Seed of the sensor noise and the link faults.
     #[arg(long, default_value = "1")]
     pub seed: u64,
+    /// The firmware's release input: `input` (wired: an edge at the release), `none` (not
+    /// connected: the firmware's accelerometer fallback alone marks it), `bounce` (wired, its
+    /// contact bouncing: edges at the release and 0.3, 0.7, 1.2 and 2.0 ms after).
+    #[arg(long, value_enum, default_value = "input")]
+    pub release_input: ReleaseInputArg,
+    /// The store sits armed at rest on its hooks this long before the release, s, 0 to 10
+    /// (default 0 with `--release-input input`: the drop starts at the release; else 0.05,
+    /// the accelerometer fallback needing the store at rest first).
+    #[arg(long, value_name = "S")]
+    pub hold: Option<f64>,
     /// Output directory (default: out/run-<RUN>).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
@@ -153,6 +177,22 @@ pub fn run_chain(a: RunArgs) -> Result<(), Failure> {
         )));
     }
     let target = target(&a)?;
+    let input = match a.release_input {
+        ReleaseInputArg::Input => ReleaseInput::Input,
+        ReleaseInputArg::None => ReleaseInput::None,
+        ReleaseInputArg::Bounce => ReleaseInput::Bounce,
+    };
+    let hold_s = a.hold.unwrap_or(if input == ReleaseInput::Input {
+        0.0
+    } else {
+        FALLBACK_HOLD_S
+    });
+    if !(0.0..=10.0).contains(&hold_s) {
+        return Err(Failure::usage(format!(
+            "--hold {hold_s} must be between 0 and 10 s"
+        )));
+    }
+    let rel = ReleaseSpec { input, hold_s };
     super::coverage::enough_samples(&c, a.rate, "--rate", "sample sets")?;
     let cfg = RunConfig {
         rate_hz: a.rate,
@@ -179,10 +219,17 @@ pub fn run_chain(a: RunArgs) -> Result<(), Failure> {
     let started = std::time::Instant::now();
     std::fs::create_dir_all(&dir)
         .map_err(|e| Failure::other(format!("cannot create {}: {e}", dir.display())))?;
-    let out = run_remote(&c, &cfg, &target, &dir.join("defmt.bin"), |done, total| {
-        bar.set_length(total);
-        bar.set_position(done);
-    })
+    let out = run_remote_with(
+        &c,
+        &cfg,
+        &rel,
+        &target,
+        &dir.join("defmt.bin"),
+        |done, total| {
+            bar.set_length(total);
+            bar.set_position(done);
+        },
+    )
     .map_err(|e| match e {
         RunError::Sim(e) => Failure::from(e),
         e => Failure::other(format!("run {} on {}: {e}", c.run, target.name())),
