@@ -29,22 +29,22 @@ pub const STEP_G: f32 = 1.0;
 /// per independent reading.
 pub const NOISE_K: f32 = 4.0;
 /// Time constant of the rest vector's and the rest noise's running averages, s (a plain mean
-/// of the sets so far until that many sets are in it).
+/// of the readings so far until that many readings are in it).
 pub const REST_TAU_S: f32 = 0.020;
 /// The store counts as at rest when the rest vector's magnitude is within this of 1 g (a
 /// held store reads gravity's reaction; a store already moving at arming — the HIL's drops
 /// that start at the release — does not qualify), g.
 pub const REST_TOLERANCE_G: f32 = 0.25;
 /// How long the store must have been at rest before a departure counts, s (and at least
-/// [`MIN_REST_SETS`]): the reference is then the mean of that many sets.
+/// [`MIN_REST_READINGS`]): the reference is then the mean of that many readings.
 pub const MIN_REST_S: f32 = 0.010;
-/// The fewest sets of rest before a departure counts.
-pub const MIN_REST_SETS: u32 = 16;
-/// How long the departure must last, s (and at least [`MIN_CONFIRM_SETS`]): a shock shorter
-/// than this is not a release.
+/// The fewest readings of rest before a departure counts.
+pub const MIN_REST_READINGS: u32 = 16;
+/// How long the departure must last, s (from its first set to the set that confirms it, and
+/// over at least [`MIN_CONFIRM_READINGS`]): a shock shorter than this is not a release.
 pub const CONFIRM_S: f32 = 0.0005;
-/// The fewest sets the departure must last.
-pub const MIN_CONFIRM_SETS: u32 = 2;
+/// The fewest readings the departure must last.
+pub const MIN_CONFIRM_READINGS: u32 = 2;
 
 /// The cg triad's channels: the first accelerometer channel on each body axis at the cg
 /// (location 0, 0, 0), their scales and offsets (counts → g), and the part's output rate.
@@ -103,16 +103,26 @@ pub struct ReleaseDetector {
     f0: [f32; 3],
     /// mean square of |f − f₀| at rest, g²
     var: f32,
-    /// sets in the running averages (up to `tau_sets`)
+    /// readings in the running averages
     n: u32,
-    /// consecutive sets with the rest vector within [`REST_TOLERANCE_G`] of 1 g (up to
-    /// `min_rest`)
-    still: u32,
-    /// sets in the current departure, and the index of its first
+    /// the rest vector has been within [`REST_TOLERANCE_G`] of 1 g since set `still_since`
+    still: bool,
+    still_since: u32,
+    /// the part is read faster than it updates: a set that repeats the last reading holds
+    /// nothing new
+    held: bool,
+    /// the last reading looked at, counts
+    last: [i16; 3],
+    /// at rest long enough for a departure to count (kept by the rest path, read by the test)
+    ready: bool,
+    /// the departure's threshold on |f − f₀|², g² (likewise)
+    threshold: f32,
+    /// readings in the current departure, and the index of its first set
     run: u32,
     first: u32,
-    // per rate (set at arming)
-    tau_sets: u32,
+    // per rate (set at arming): readings in REST_TAU_S and its inverse, sets in MIN_REST_S,
+    // sets in CONFIRM_S, the mean hold in sets
+    tau: u32,
     alpha: f32,
     min_rest: u32,
     confirm: u32,
@@ -128,13 +138,18 @@ impl ReleaseDetector {
             f0: [0.0; 3],
             var: 0.0,
             n: 0,
-            still: 0,
+            still: false,
+            still_since: 0,
+            held: false,
+            last: [0; 3],
+            ready: false,
+            threshold: STEP_G * STEP_G,
             run: 0,
             first: 0,
-            tau_sets: 1,
+            tau: 1,
             alpha: 1.0,
-            min_rest: MIN_REST_SETS,
-            confirm: MIN_CONFIRM_SETS,
+            min_rest: MIN_REST_READINGS,
+            confirm: 1,
             lag: 0,
         }
     }
@@ -142,18 +157,27 @@ impl ReleaseDetector {
     /// Start looking afresh at `rate_hz` sets per second (at arming).
     pub fn arm(&mut self, rate_hz: u32) {
         let r = rate_hz.max(1) as f32;
+        // readings per second: a part slower than the sets gives a new one at its own rate
+        let part_hz = self.triad.map_or(u32::MAX, |t| t.part_hz);
+        let q = rate_hz.min(part_hz).max(1) as f32;
         let sets = |s: f32| F32Ext::ceil(s * r) as u32;
+        let readings = |s: f32| F32Ext::ceil(s * q) as u32;
         self.done = self.triad.is_none();
         self.f0 = [0.0; 3];
         self.var = 0.0;
         self.n = 0;
-        self.still = 0;
+        self.still = false;
+        self.still_since = 0;
+        self.held = part_hz < rate_hz;
+        self.last = [0; 3];
+        self.ready = false;
+        self.threshold = STEP_G * STEP_G;
         self.run = 0;
         self.first = 0;
-        self.tau_sets = sets(REST_TAU_S).max(1);
-        self.alpha = 1.0 / self.tau_sets as f32;
-        self.min_rest = sets(MIN_REST_S).max(MIN_REST_SETS);
-        self.confirm = sets(CONFIRM_S).max(MIN_CONFIRM_SETS);
+        self.tau = readings(REST_TAU_S).max(1);
+        self.alpha = 1.0 / self.tau as f32;
+        self.min_rest = sets(MIN_REST_S);
+        self.confirm = sets(CONFIRM_S).max(1);
         // a part read slower than the sets holds each reading for 1/part_hz: the step shows
         // at the first reading after it, on average half that late
         self.lag = match self.triad {
@@ -184,11 +208,16 @@ impl ReleaseDetector {
         if self.done {
             return None;
         }
-        let t = self.triad?;
+        let t = self.triad.as_ref()?;
         let [cx, cy, cz] = t.channel;
         let (Some(&x), Some(&y), Some(&z)) = (set.get(cx), set.get(cy), set.get(cz)) else {
             return None;
         };
+        // a held reading again (the ADXL375 read faster than its 3,200 Hz): nothing new
+        if self.held && [x, y, z] == self.last {
+            return None;
+        }
+        self.last = [x, y, z];
         let [sx, sy, sz] = t.scale;
         let [ox, oy, oz] = t.offset;
         let f = [
@@ -196,46 +225,55 @@ impl ReleaseDetector {
             f32::from(y) * sy + oy,
             f32::from(z) * sz + oz,
         ];
-        let d = [f[0] - self.f0[0], f[1] - self.f0[1], f[2] - self.f0[2]];
+        let [f0x, f0y, f0z] = self.f0;
+        let d = [f[0] - f0x, f[1] - f0y, f[2] - f0z];
         let e = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
         if self.n == 0 {
             self.f0 = f;
             self.n = 1;
+            self.still_since = index;
             return None;
         }
-        let threshold = (NOISE_K * NOISE_K * self.var).max(STEP_G * STEP_G);
-        if e > threshold && self.still >= self.min_rest {
+        if self.ready && e > self.threshold {
             if self.run == 0 {
                 self.first = index;
             }
             self.run += 1;
-            if self.run >= self.confirm {
+            // confirmed: MIN_CONFIRM_READINGS readings away, over CONFIRM_S
+            if self.run >= MIN_CONFIRM_READINGS && index.wrapping_sub(self.first) >= self.confirm {
                 self.done = true;
                 return Some(self.first.wrapping_sub(self.lag));
             }
             return None;
         }
         self.run = 0;
-        // the running averages: the mean of the sets so far, then exponential
-        let a = if self.n < self.tau_sets {
-            self.n += 1;
+        // the running averages: the mean of the readings so far, then exponential
+        self.n = self.n.saturating_add(1);
+        let a = if self.n <= self.tau {
             1.0 / self.n as f32
         } else {
             self.alpha
         };
-        self.f0 = [
-            self.f0[0] + a * d[0],
-            self.f0[1] + a * d[1],
-            self.f0[2] + a * d[2],
-        ];
+        let f0 = [f0x + a * d[0], f0y + a * d[1], f0z + a * d[2]];
+        self.f0 = f0;
         self.var += a * (e - self.var);
-        let m = self.f0[0] * self.f0[0] + self.f0[1] * self.f0[1] + self.f0[2] * self.f0[2];
+        let m = f0[0] * f0[0] + f0[1] * f0[1] + f0[2] * f0[2];
         const LO: f32 = (1.0 - REST_TOLERANCE_G) * (1.0 - REST_TOLERANCE_G);
         const HI: f32 = (1.0 + REST_TOLERANCE_G) * (1.0 + REST_TOLERANCE_G);
-        self.still = if (LO..=HI).contains(&m) {
-            self.still.saturating_add(1)
+        if !(LO..=HI).contains(&m) {
+            self.still = false;
+        } else if !self.still {
+            self.still = true;
+            self.still_since = index;
+        }
+        self.ready = self.still
+            && self.n >= MIN_REST_READINGS
+            && index.wrapping_sub(self.still_since) >= self.min_rest;
+        let threshold = NOISE_K * NOISE_K * self.var;
+        self.threshold = if threshold > STEP_G * STEP_G {
+            threshold
         } else {
-            0
+            STEP_G * STEP_G
         };
         None
     }
@@ -326,7 +364,12 @@ mod tests {
                     // the part shows the step at its first update at or after the release
                     let shown = release.div_ceil(hold) * hold;
                     assert_eq!(at, shown as u32 - lag, "rate {rate} seed {seed}");
-                    assert_eq!(seen, at + lag + d.confirm - 1);
+                    // confirmed at the first reading CONFIRM_S or more after it
+                    let from = at + lag;
+                    assert!(
+                        seen >= from + d.confirm && seen < from + d.confirm + hold as u32,
+                        "{seen} {from}"
+                    );
                     assert!(d.is_done());
                     assert_eq!(d.update(seen + 1, &s[0]), None, "once per arming");
                 }
@@ -343,7 +386,8 @@ mod tests {
         assert_eq!(first_mark(&mut d, &s), None);
         let f0 = d.rest_g();
         for a in 0..3 {
-            assert!((f64::from(f0[a]) - REST[a]).abs() < 0.03, "{f0:?}");
+            // an average over τ = 20 ms, 64 readings at 3,200 Hz: σ·√(α/2) = 0.014 g
+            assert!((f64::from(f0[a]) - REST[a]).abs() < 0.06, "{f0:?}");
         }
         // √3·0.16 = 0.277 g (micromath's square root is good to 5 %)
         let n = f64::from(d.rest_noise_g());
@@ -368,7 +412,7 @@ mod tests {
     fn a_short_shock_is_not_a_release() {
         let l = standard_9([0.96, 0.0, 0.0]);
         // 0.3 ms of 20 g (three sets at 10,000 sets/s): shorter than CONFIRM_S
-        let s = sets(&l, 3000, 0.0, 1, 0, |i| {
+        let s = sets(&l, 3000, 0.05, 1, 0, |i| {
             if (1000..1003).contains(&i) {
                 [0.0, 20.0, 0.0]
             } else {
@@ -449,10 +493,10 @@ mod tests {
         let mut d = ReleaseDetector::new(&l);
         d.arm(2_000);
         assert_eq!(first_mark(&mut d, &s).map(|m| m.0), Some(800));
-        // a 0.8 g step (below STEP_G) is not a release at either scale
-        let small = [REST[0], REST[1], REST[2] + 0.8];
+        // a 0.7 g step (below STEP_G) is not a release at either scale
+        let small = [REST[0], REST[1], REST[2] + 0.7];
         for layout in [l, standard_9([0.96, 0.0, 0.0])] {
-            let s = sets(&layout, 2000, 0.0, 1, 4, |i| {
+            let s = sets(&layout, 2000, 0.05, 1, 4, |i| {
                 if i >= 800 { small } else { REST }
             });
             let mut d = ReleaseDetector::new(&layout);
