@@ -16,7 +16,7 @@
 //! is marked or when the layout has no cg triad. `f32` throughout, `micromath` for the
 //! rounding of durations into sets (at arming).
 use crate::layout::{Layout, table_group_rate};
-use freedrop_shared::wire::{Axis, EventKind, SensorKind};
+use freedrop_shared::wire::{Axis, EventKind, ReleaseSource, SensorKind};
 use micromath::F32Ext;
 
 /// The departure a set must show from the rest vector to count, g (|f − f₀|, all three axes):
@@ -281,7 +281,9 @@ impl ReleaseDetector {
 
 /// The event the detector's mark goes out as.
 pub fn event_kind() -> EventKind {
-    EventKind::Release
+    EventKind::Release {
+        source: ReleaseSource::Accelerometers,
+    }
 }
 
 #[cfg(test)]
@@ -558,7 +560,7 @@ mod tests {
             }
             let releases: Vec<_> = events
                 .iter()
-                .filter(|e| matches!(e.2, EventKind::Release))
+                .filter(|e| matches!(e.2, EventKind::Release { .. }))
                 .collect();
             // 1,000 shown at the part's update at 1,002 (3-set hold), less the mean hold of 2
             let mark = (1_002 - 2, 100 * (1_002 - 2));

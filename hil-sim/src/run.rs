@@ -586,8 +586,9 @@ pub struct ReleaseSummary {
 
 /// Whether a decoded Release came from the accelerometer fallback (None: not a Release).
 fn release_from_accelerometers(kind: &freedrop_shared::wire::EventKind) -> Option<bool> {
+    use freedrop_shared::wire::{EventKind, ReleaseSource};
     match kind {
-        freedrop_shared::wire::EventKind::Release => Some(false),
+        EventKind::Release { source } => Some(*source == ReleaseSource::Accelerometers),
         _ => None,
     }
 }
