@@ -21,8 +21,8 @@ use freedrop_ground::case::{Case, SensorModel, builtin};
 use freedrop_hil::budget::{layout_for, read_sensors, trajectory_held};
 use freedrop_hil::channel::LinkSpec;
 use freedrop_hil::run::{
-    ReleaseInput, ReleaseSpec, ReleaseSummary, RunOutput, Target, run_inproc_with,
-    run_remote_with, summarise,
+    ReleaseInput, ReleaseSpec, ReleaseSummary, RunOutput, Target, run_inproc_with, run_remote_with,
+    summarise,
 };
 use freedrop_tests::qemu::{firmware_elf, one_at_a_time};
 
@@ -42,7 +42,10 @@ fn check(what: &str, r: &ReleaseSummary, input: ReleaseInput) -> f64 {
     let truth = u64::from(r.truth_sample);
     assert_eq!(r.accelerometers.len(), 1, "{what}: {r:?}");
     let e = r.accelerometer_error_ms.expect("an accelerometer mark");
-    assert!(e.abs() <= WITHIN_MS, "{what}: {e:+.3} ms from the truth ({r:?})");
+    assert!(
+        e.abs() <= WITHIN_MS,
+        "{what}: {e:+.3} ms from the truth ({r:?})"
+    );
     match input {
         ReleaseInput::None => assert!(r.input.is_empty(), "{what}: {r:?}"),
         // wired, bouncing or not: one input event, at the first edge (the release)
@@ -132,7 +135,9 @@ fn false_alarms(case: &Case, rate: f64, hold_s: f64, seeds: u64) -> (u64, u64, f
 fn no_false_alarm_on_the_noise_of_a_store_at_rest() {
     // a second at rest before each release: 100 seeds at 10,000 sets/s, 100 at 2,000, on the
     // ADXL375 triad (204, 206), the analog ±500 g triad at the cg (205), and an ADXL375 three
-    // times noisier than its preset (the threshold follows the noise)
+    // times noisier than its preset (1.4 g rms over the triad, 0.47 g per axis): the threshold
+    // follows the noise up (to 3.3 g), so run 204's 6 g step is still found and run 206's
+    // 2.2 g is not — never a false alarm either way
     let noisy = |run: &str| {
         let mut c = builtin(run).unwrap();
         c.sensors.model.push(SensorModel {
@@ -143,12 +148,13 @@ fn no_false_alarm_on_the_noise_of_a_store_at_rest() {
         c
     };
     let cases = [
-        ("204", builtin("204").unwrap()),
-        ("205", builtin("205").unwrap()),
-        ("206", builtin("206").unwrap()),
-        ("206, ADXL375 ×3 noise", noisy("206")),
+        ("204", builtin("204").unwrap(), true),
+        ("205", builtin("205").unwrap(), true),
+        ("206", builtin("206").unwrap(), true),
+        ("204, ADXL375 ×3 noise", noisy("204"), true),
+        ("206, ADXL375 ×3 noise", noisy("206"), false),
     ];
-    for (name, case) in &cases {
+    for (name, case, found_all) in &cases {
         for rate in [10_000.0, 2_000.0] {
             let seeds = 100;
             let (early, found, worst) = false_alarms(case, rate, 1.0, seeds);
@@ -156,7 +162,7 @@ fn no_false_alarm_on_the_noise_of_a_store_at_rest() {
                 "{name} at {rate} sets/s: {seeds} seeds of 1 s at rest: {early} false alarms; released found {found}, worst {worst:.3} ms"
             );
             assert_eq!(early, 0, "{name} {rate}");
-            assert_eq!(found, seeds, "{name} {rate}");
+            assert_eq!(found, if *found_all { seeds } else { 0 }, "{name} {rate}");
             assert!(worst <= WITHIN_MS, "{name} {rate}: {worst} ms");
         }
     }
