@@ -16,6 +16,7 @@
 //! is marked or when the layout has no cg triad. `f32` throughout, `micromath` for the
 //! rounding of durations into sets (at arming).
 use crate::layout::{Layout, table_group_rate};
+use crate::record::Record;
 use freedrop_shared::wire::{Axis, EventKind, ReleaseSource, SensorKind};
 use micromath::F32Ext;
 
@@ -58,7 +59,24 @@ struct Triad {
 }
 
 impl Triad {
+    /// The cg triad.
     fn find(layout: &Layout) -> Option<Triad> {
+        Triad::find_at(layout, |at| at == [0.0; 3])
+    }
+
+    /// A triad read every set (a table group 0 part: analog, through the converter) away
+    /// from the cg — the nose triad of the standard layout — to refine a mark.
+    fn find_fine(layout: &Layout) -> Option<Triad> {
+        let at = layout
+            .iter()
+            .find(|c| {
+                c.kind == SensorKind::Accelerometer && c.location != [0.0; 3] && c.group == 0
+            })?
+            .location;
+        Triad::find_at(layout, |l| l == at).filter(|t| t.part_hz == u32::MAX)
+    }
+
+    fn find_at(layout: &Layout, place: impl Fn([f32; 3]) -> bool) -> Option<Triad> {
         let mut t = Triad {
             channel: [usize::MAX; 3],
             scale: [0.0; 3],
@@ -72,7 +90,7 @@ impl Triad {
                 Axis::Z => 2,
                 _ => continue,
             };
-            if ch.kind != SensorKind::Accelerometer || ch.location != [0.0; 3] {
+            if ch.kind != SensorKind::Accelerometer || !place(ch.location) {
                 continue;
             }
             if let (Some(c), Some(s), Some(o)) = (
@@ -91,12 +109,33 @@ impl Triad {
         }
         t.channel.iter().all(|&c| c != usize::MAX).then_some(t)
     }
+
+    /// The triad's reading in a set, g.
+    fn read<const C: usize>(&self, set: &[i16; C]) -> Option<[f32; 3]> {
+        let [cx, cy, cz] = self.channel;
+        let (Some(&x), Some(&y), Some(&z)) = (set.get(cx), set.get(cy), set.get(cz)) else {
+            return None;
+        };
+        let ([sx, sy, sz], [ox, oy, oz]) = (self.scale, self.offset);
+        Some([
+            f32::from(x) * sx + ox,
+            f32::from(y) * sy + oy,
+            f32::from(z) * sz + oz,
+        ])
+    }
 }
+
+/// Sets of the fine triad's rest taken from the record for a refinement (before the window).
+pub const FINE_REST_SETS: u32 = 64;
 
 /// The accelerometer release detector of one arming (see the module's rule).
 #[derive(Clone, Debug, PartialEq)]
 pub struct ReleaseDetector {
     triad: Option<Triad>,
+    /// a triad read every set, to refine a held cg triad's mark (`mark`)
+    fine: Option<Triad>,
+    /// sets a held cg reading may be old: ceil(rate / part rate) (0: read every set)
+    window: u32,
     /// marked (or nothing to look at): no more work this arming
     done: bool,
     /// the rest vector, g
@@ -134,6 +173,8 @@ impl ReleaseDetector {
     pub fn new(layout: &Layout) -> ReleaseDetector {
         ReleaseDetector {
             triad: Triad::find(layout),
+            fine: Triad::find_fine(layout),
+            window: 0,
             done: true,
             f0: [0.0; 3],
             var: 0.0,
@@ -184,6 +225,10 @@ impl ReleaseDetector {
             Some(t) if t.part_hz < rate_hz => F32Ext::round(r / (2.0 * t.part_hz as f32)) as u32,
             _ => 0,
         };
+        self.window = match self.triad {
+            Some(t) if t.part_hz < rate_hz => rate_hz.div_ceil(t.part_hz.max(1)),
+            _ => 0,
+        };
     }
 
     /// Whether the release has been marked this arming (or there is nothing to look at).
@@ -201,8 +246,9 @@ impl ReleaseDetector {
         self.f0
     }
 
-    /// Look at set `index`: the estimated release index once the departure is confirmed
-    /// (earlier than `index`), else None.
+    /// Look at set `index`: once the departure is confirmed, the set at which the cg triad
+    /// first showed it (earlier than `index`; [`ReleaseDetector::mark`] makes the estimate of
+    /// the release from it), else None.
     #[inline]
     pub fn update<const C: usize>(&mut self, index: u32, set: &[i16; C]) -> Option<u32> {
         if self.done {
@@ -242,7 +288,7 @@ impl ReleaseDetector {
             // confirmed: MIN_CONFIRM_READINGS readings away, over CONFIRM_S
             if self.run >= MIN_CONFIRM_READINGS && index.wrapping_sub(self.first) >= self.confirm {
                 self.done = true;
-                return Some(self.first.wrapping_sub(self.lag));
+                return Some(self.first);
             }
             return None;
         }
@@ -276,6 +322,60 @@ impl ReleaseDetector {
             STEP_G * STEP_G
         };
         None
+    }
+}
+
+impl ReleaseDetector {
+    /// The release's estimated index from `seen`, the set at which the cg triad first showed
+    /// the departure ([`ReleaseDetector::update`]), once per arming. A cg triad read every set
+    /// shows it at the release: `seen`. A held one (the ADXL375 read faster than its output
+    /// rate) shows it at its first reading after the release, up to `window` sets late: the
+    /// triad read every set (the analog nose triad) refines it — the first of the sets
+    /// `seen − window + 1 … seen` where it and the next set both depart from its rest (the
+    /// mean of the [`FINE_REST_SETS`] sets before those, in the record) by more than
+    /// [`STEP_G`] and [`NOISE_K`] × its rest noise — else (no such triad or set, or the record
+    /// too short) `seen` less the mean hold, half the part's output interval.
+    pub fn mark<const C: usize, const R: usize>(&self, seen: u32, record: &Record<C, R>) -> u32 {
+        let coarse = seen.wrapping_sub(self.lag);
+        let Some(t) = self.fine.as_ref() else {
+            return coarse;
+        };
+        let w = self.window;
+        let Some(start) = seen.checked_sub(w + FINE_REST_SETS) else {
+            return coarse;
+        };
+        if w == 0 {
+            return coarse;
+        }
+        let (mut sum, mut sq, mut n) = ([0.0f32; 3], 0.0f32, 0u32);
+        for i in start..start + FINE_REST_SETS {
+            if let Some(f) = record.get(i).and_then(|s| t.read(s)) {
+                for (a, v) in sum.iter_mut().zip(f) {
+                    *a += v;
+                }
+                sq += f[0] * f[0] + f[1] * f[1] + f[2] * f[2];
+                n += 1;
+            }
+        }
+        if n < MIN_REST_READINGS {
+            return coarse;
+        }
+        let k = 1.0 / n as f32;
+        let m = [sum[0] * k, sum[1] * k, sum[2] * k];
+        let var = sq * k - (m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);
+        let mut threshold = NOISE_K * NOISE_K * var;
+        if threshold < STEP_G * STEP_G {
+            threshold = STEP_G * STEP_G;
+        }
+        let away = |i: u32| {
+            record.get(i).and_then(|s| t.read(s)).is_some_and(|f| {
+                let d = [f[0] - m[0], f[1] - m[1], f[2] - m[2]];
+                d[0] * d[0] + d[1] * d[1] + d[2] * d[2] > threshold
+            })
+        };
+        (seen + 1 - w..=seen)
+            .find(|&i| away(i) && away(i + 1))
+            .unwrap_or(coarse)
     }
 }
 
@@ -365,9 +465,10 @@ mod tests {
                     let (at, seen) = first_mark(&mut d, &s).expect("marked");
                     // the part shows the step at its first update at or after the release
                     let shown = release.div_ceil(hold) * hold;
-                    assert_eq!(at, shown as u32 - lag, "rate {rate} seed {seed}");
+                    assert_eq!(at, shown as u32, "rate {rate} seed {seed}");
+                    assert_eq!(d.lag, lag);
                     // confirmed at the first reading CONFIRM_S or more after it
-                    let from = at + lag;
+                    let from = at;
                     assert!(
                         seen >= from + d.confirm && seen < from + d.confirm + hold as u32,
                         "{seen} {from}"
@@ -504,6 +605,56 @@ mod tests {
             let mut d = ReleaseDetector::new(&layout);
             d.arm(2_000);
             assert_eq!(first_mark(&mut d, &s), None);
+        }
+    }
+
+    #[test]
+    fn the_nose_triad_read_every_set_refines_a_held_cg_triad_s_mark() {
+        // 10,000 sets/s, the ADXL375 updating every 3.125 sets: the cg triad shows the step up
+        // to 3 sets late; the analog nose triad (σ 0.3 g) steps by 5 g at the release itself
+        let l = standard_9([0.96, 0.0, 0.0]);
+        let nose = Triad::find_fine(&l).unwrap();
+        assert_eq!(nose.channel, [6, 7, 8]);
+        for release in 1000..1010usize {
+            let mut s = sets(&l, 2000, 0.16, 3, release as u64, |i| {
+                if i >= release { STEP_206 } else { REST }
+            });
+            let mut r = Noise(release as u64 + 77);
+            for (i, set) in s.iter_mut().enumerate() {
+                let v = if i >= release { [-0.4, 0.0, 3.9] } else { REST };
+                for a in 0..3 {
+                    let g = v[a] + 0.3 * r.gauss();
+                    set[nose.channel[a]] = (g / f64::from(nose.scale[a])).round() as i16;
+                }
+            }
+            let mut record: std::boxed::Box<Record<9, 2048>> = std::boxed::Box::default();
+            let mut d = ReleaseDetector::new(&l);
+            d.arm(10_000);
+            let mut mark = None;
+            for (i, set) in s.iter().enumerate() {
+                record.push(i as u32, set);
+                if let Some(seen) = d.update(i as u32, set) {
+                    assert!(seen as usize >= release && seen as usize <= release + 3);
+                    mark = Some(d.mark(seen, &record));
+                }
+            }
+            assert_eq!(mark, Some(release as u32), "release at {release}");
+            // without the nose triad: the mean hold taken off the first set that showed it
+            let mut quiet = s.clone();
+            for set in quiet.iter_mut() {
+                for c in nose.channel {
+                    set[c] = (REST[c - 6] / f64::from(nose.scale[c - 6])) as i16;
+                }
+            }
+            let mut record: std::boxed::Box<Record<9, 2048>> = std::boxed::Box::default();
+            let mut d = ReleaseDetector::new(&l);
+            d.arm(10_000);
+            for (i, set) in quiet.iter().enumerate() {
+                record.push(i as u32, set);
+                if let Some(seen) = d.update(i as u32, set) {
+                    assert_eq!(d.mark(seen, &record), seen - 2);
+                }
+            }
         }
     }
 

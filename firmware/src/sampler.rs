@@ -322,7 +322,8 @@ impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Sampler<'r, S, C, R
         let index = self.next;
         self.record.push(index, &set);
         // the accelerometer release fallback: its mark is an earlier set's index
-        if let Some(at) = self.fallback.update(index, &set) {
+        if let Some(seen) = self.fallback.update(index, &set) {
+            let at = self.fallback.mark(seen, self.record);
             self.event_at(self.due(at), at, crate::release::event_kind());
         }
         if self.block.len == 0 {

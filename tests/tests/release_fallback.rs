@@ -16,6 +16,7 @@
 mod common;
 
 use common::cfg;
+use freedrop_firmware::record::Record;
 use freedrop_firmware::release::ReleaseDetector;
 use freedrop_ground::case::{Case, SensorModel, builtin};
 use freedrop_hil::budget::{layout_for, read_sensors, trajectory_held};
@@ -114,11 +115,11 @@ fn false_alarms(case: &Case, rate: f64, hold_s: f64, seeds: u64) -> (u64, u64, f
         let s = read_sensors(&traj, case, &layout, 1000 + seed);
         let mut d = ReleaseDetector::new(&layout);
         d.arm(rate as u32);
-        let mark = s
-            .counts
-            .iter()
-            .enumerate()
-            .find_map(|(i, set)| d.update(i as u32, set));
+        let mut record: Box<Record<9, 5120>> = Box::default();
+        let mark = s.counts.iter().enumerate().find_map(|(i, set)| {
+            record.push(i as u32, set);
+            d.update(i as u32, set).map(|seen| d.mark(seen, &record))
+        });
         match mark {
             Some(m) if f64::from(m) < hold as f64 - WITHIN_MS * 1e-3 * rate => early += 1,
             Some(m) => {
