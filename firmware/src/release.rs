@@ -41,6 +41,10 @@ pub const REST_TOLERANCE_G: f32 = 0.25;
 pub const MIN_REST_S: f32 = 0.010;
 /// The fewest readings of rest before a departure counts.
 pub const MIN_REST_READINGS: u32 = 16;
+/// The rest's qualification (within [`REST_TOLERANCE_G`] of 1 g, long enough) and the
+/// threshold are brought up to date every this many readings at rest (2.5 ms at 3,200
+/// readings/s), not every reading: they change slowly, and the sample interrupt is short.
+pub const REST_CHECK_EVERY: u32 = 8;
 /// How long the departure must last, s (from its first set to the set that confirms it, and
 /// over at least [`MIN_CONFIRM_READINGS`]): a shock shorter than this is not a release.
 pub const CONFIRM_S: f32 = 0.0005;
@@ -303,6 +307,10 @@ impl ReleaseDetector {
         let f0 = [f0x + a * d[0], f0y + a * d[1], f0z + a * d[2]];
         self.f0 = f0;
         self.var += a * (e - self.var);
+        // the rest's qualification and the threshold change slowly: every few readings
+        if self.n % REST_CHECK_EVERY != 0 {
+            return None;
+        }
         let m = f0[0] * f0[0] + f0[1] * f0[1] + f0[2] * f0[2];
         const LO: f32 = (1.0 - REST_TOLERANCE_G) * (1.0 - REST_TOLERANCE_G);
         const HI: f32 = (1.0 + REST_TOLERANCE_G) * (1.0 + REST_TOLERANCE_G);
@@ -335,6 +343,9 @@ impl ReleaseDetector {
     /// mean of the [`FINE_REST_SETS`] sets before those, in the record) by more than
     /// [`STEP_G`] and [`NOISE_K`] × its rest noise — else (no such triad or set, or the record
     /// too short) `seen` less the mean hold, half the part's output interval.
+    // once per arming: kept out of the sample interrupt's hot path
+    #[cold]
+    #[inline(never)]
     pub fn mark<const C: usize, const R: usize>(&self, seen: u32, record: &Record<C, R>) -> u32 {
         let coarse = seen.wrapping_sub(self.lag);
         let Some(t) = self.fine.as_ref() else {
