@@ -308,7 +308,7 @@ impl ReleaseDetector {
         self.f0 = f0;
         self.var += a * (e - self.var);
         // the rest's qualification and the threshold change slowly: every few readings
-        if self.n % REST_CHECK_EVERY != 0 {
+        if !self.n.is_multiple_of(REST_CHECK_EVERY) {
             return None;
         }
         let m = f0[0] * f0[0] + f0[1] * f0[1] + f0[2] * f0[2];
