@@ -220,3 +220,50 @@ fn under_qemu_the_fallback_marks_runs_204_and_206_within_1_ms() {
         }
     }
 }
+
+#[test]
+fn the_ground_reduces_with_the_accelerometer_release_as_time_origin() {
+    // run 204 at 10,000 sets/s after 50 ms at rest, the input disconnected: the decoder takes
+    // the accelerometer Release as TIME 0 (S11, link.json says so) and the reduction of its
+    // telemetry.csv is the one of the same drop with the input wired
+    use freedrop_ground::decode::write_outputs;
+    use freedrop_ground::reduce::{read_telemetry, reduce_telemetry};
+    use freedrop_hil::size::{instrument_options, rms_share};
+    let case = builtin("204").unwrap();
+    let rate = 10_000.0;
+    let c = cfg(rate, LinkSpec::default(), false);
+    let mut shares = vec![];
+    for input in [ReleaseInput::Input, ReleaseInput::None] {
+        let rel = ReleaseSpec {
+            input,
+            hold_s: 0.05,
+        };
+        let out = run_inproc_with(&case, &c, &rel, |_, _| {}).unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        write_outputs(dir.path(), "mem", &out.deframer, &out.assembly).unwrap();
+        let link = std::fs::read_to_string(dir.path().join("link.json")).unwrap();
+        let source = match input {
+            ReleaseInput::None => "accelerometers",
+            _ => "input",
+        };
+        assert!(
+            link.contains(&format!("\"release_source\": \"{source}\"")),
+            "{input:?}: {link}"
+        );
+        let rec = read_telemetry(&dir.path().join("telemetry.csv")).unwrap();
+        // TIME 0 at the truth's release set (500 sets of hold before it)
+        let zero = rec.time.iter().position(|&t| t == 0.0);
+        assert_eq!(zero, Some(500), "{input:?}");
+        let red = reduce_telemetry(&case, &rec, &instrument_options(&out, &case, rate)).unwrap();
+        let [cn, clm] = ["CN", "CLM"].map(|n| rms_share(&out, &red, n));
+        eprintln!(
+            "{input:?}: pivot release at {:?} s; RMS error CN {:.3} %, CLM {:.3} % of range",
+            red.release_time,
+            100.0 * cn,
+            100.0 * clm
+        );
+        assert!(cn <= 0.01 && clm <= 0.01, "{input:?}: CN {cn}, CLM {clm}");
+        shares.push((red.release_time, cn, clm));
+    }
+    assert_eq!(shares[0], shares[1]);
+}
