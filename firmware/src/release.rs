@@ -288,7 +288,7 @@ impl ReleaseDetector {
             if self.run == 0 {
                 self.first = index;
             }
-            self.run += 1;
+            self.run = self.run.saturating_add(1);
             // confirmed: MIN_CONFIRM_READINGS readings away, over CONFIRM_S
             if self.run >= MIN_CONFIRM_READINGS && index.wrapping_sub(self.first) >= self.confirm {
                 self.done = true;
@@ -384,8 +384,9 @@ impl ReleaseDetector {
                 d[0] * d[0] + d[1] * d[1] + d[2] * d[2] > threshold
             })
         };
-        (seen + 1 - w..=seen)
-            .find(|&i| away(i) && away(i + 1))
+        // (seen ≥ w + FINE_REST_SETS: no wrap below; the set after the last may wrap)
+        (seen - w + 1..=seen)
+            .find(|&i| away(i) && away(i.wrapping_add(1)))
             .unwrap_or(coarse)
     }
 }

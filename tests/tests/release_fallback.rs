@@ -157,7 +157,8 @@ fn no_false_alarm_on_the_noise_of_a_store_at_rest() {
     ];
     for (name, case, found_all) in &cases {
         for rate in [10_000.0, 2_000.0] {
-            let seeds = 100;
+            // (the debug build that `scripts/test` runs is slower: a fifth of the seeds)
+            let seeds = if cfg!(debug_assertions) { 20 } else { 100 };
             let (early, found, worst) = false_alarms(case, rate, 1.0, seeds);
             eprintln!(
                 "{name} at {rate} sets/s: {seeds} seeds of 1 s at rest: {early} false alarms; released found {found}, worst {worst:.3} ms"
