@@ -10,48 +10,56 @@
 //! the record for a replay, or carry out an uplink command. That is an RTIC shared resource
 //! and its `lock`: the sampler is a `#[shared]` resource of the sample task (TIM3) and of the
 //! poll loop (`idle`), and idle's lock raises BASEPRI to the resource's ceiling (the sample
-//! task's priority) for the closure only — not a global critical section, so the USART
-//! interrupt above the ceiling is not held off by it, and neither task can reach the sampler
-//! without the lock (the compiler checks it). (The only global critical sections left are a
-//! few instructions each: the HAL's read of its 64-bit time counter, through
-//! `atomic-polyfill`, and defmt-rtt's log writes from `init` and `idle`.) The interrupts are RTIC hardware tasks: TIM3 (sampling),
-//! USART3 (radio), EXTI3 (release input); everything else is in `#[local]` resources owned by
-//! exactly one task, so there is no `static mut`, no `Mutex<RefCell<…>>` and no `unsafe` here.
+//! task's priority) for the closure only — not a global critical section, so the interrupts
+//! above the ceiling are not held off by it, and neither task can reach the sampler without
+//! the lock (the compiler checks it). (The only global critical sections left are a few
+//! instructions each: the read of the 64-bit time (`clock::now_us`) and the logger's
+//! frames from `init` and `idle`.) Everything else is in `#[local]` resources owned by
+//! exactly one task; the register-level modules (`clock`, `chains`, `radio`, `logger`, `hw`)
+//! allow `unsafe` for their register writes and DMA buffers, nothing else does.
 //!
 //! # Tasks and priorities
 //!
 //! | task | binds | priority | does |
 //! | --- | --- | --- | --- |
-//! | `radio` | USART3 | 3 | a received byte into the uplink queue; the next byte out of the downlink queue |
-//! | `sample` | TIM3 | 2 | `Sampler::tick` at the configured rate (10,000 sets/s), reprograms TIM3 on a rate change |
-//! | `release` | EXTI3 | 2 | release input's rising edge → `Sampler::release` |
+//! | `timebase` | TIM5 | 4 | counts TIM5's half periods (the 64-bit µs time) |
+//! | `radio_rx` | USART6 | 3 | a received byte into the uplink queue |
+//! | `accel_done` | DMA1_STREAM3 | 3 | the ADXL375's transfer is in: its CS high |
+//! | `sample` | TIM3 | 2 | starts the sensors' DMA chains, hands the last tick's set to `Sampler::tick`; reprograms TIM3 on a rate change |
+//! | `release` | EXTI3 | 2 | release input's rising edge: its time, for the next tick to pass to `Sampler::release` |
+//! | `radio_tx` | DMA2_STREAM7 | 1 | the next run of the downlink ring out by DMA |
 //! | `idle` | — | 0 | uplink bytes → `Packer::receive`; `Packer::poll` after every tick; `wfi` when nothing is left |
 //!
-//! The USART runs above the sampler because it has no FIFO: a byte comes every 10.9 µs at
-//! 921,600 baud, and a tick (the two sensors' SPI transfers) takes about 53 µs. Its handler
-//! is a few hundred nanoseconds, so the sample tick's jitter stays well under a microsecond
-//! per byte.
+//! # Sampling by DMA, one tick late
 //!
-//! Memory: the record, packer, sampler and queues fill 120.5 KB of the 128 KB SRAM; the stack
-//! is in CCM (`memory.x`), where an overflow faults instead of overwriting them.
+//! The tick starts both sensors' transfers (`chains.rs`: the AD7689's ten conversions paced
+//! by TIM1 and DMA2, the ADXL375's 7-byte read by DMA1) and returns; the next tick takes the
+//! finished set and hands it to `Sampler::tick` with the *previous* tick's time, the time its
+//! conversions started. So the record holds every set at the time it was sampled, and a set
+//! reaches the sampler one sample period (100 µs at 10,000 sets/s) after it was taken. A
+//! release edge is passed on at the tick after it, after that tick's set, so its event
+//! carries the index of the first set sampled after the edge — as when the tick read the
+//! sensors itself. The first set of an arming can have been sampled up to a period before
+//! the Armed command (its time says so).
 //!
-//! Time: TIM5 (32-bit) free-runs at 1 MHz as the `stm32f4xx-hal` RTIC 2 monotonic, extended to
-//! 64 bits; every timestamp the core sees is `Mono::now()` in µs.
+//! Memory: the record and everything DMA touches in SRAM; the packer and the sampler
+//! (CPU only) and the stack in the 64 KB CCM (`memory.x`), where a stack overflow faults
+//! instead of overwriting them.
+//!
+//! Time: TIM5 (32-bit) free-runs at 1 MHz, extended to 64 bits by a half-period counter
+//! (`clock.rs`); every timestamp the core sees is in µs.
 //!
 //! # Wiring (see README.md)
-//!
-//! One SPI bus per sensor: the ADXL375 wants mode 3 at ≤ 5 MHz, the AD7689 mode 0 at up to
-//! 40 MHz, and [`spi::Paced`] gives each its chip-select timing.
 //!
 //! - ADXL375: SPI2 on the Feather's SCK (PB13), MI (PB14), MO (PB15), CS on D10 (PB9); mode 3,
 //!   2.625 MHz.
 //! - AD7689: SPI1 on A1 (PA5, SCK), A2 (PA6, MISO ← SDO), A3 (PA7, MOSI → DIN), CNV on A0
 //!   (PA4); mode 0, 21 MHz.
-//! - Radio modem: USART3 on the Feather's TX (PB10) and RX (PB11), 921,600 baud 8N1.
+//! - Radio modem: USART6 on the Feather's D6 (PC6, TX) and D5 (PC7, RX), 921,600 baud 8N1.
 //! - Release input: D11 (PC3), pulled up, rising edge (a breakwire to GND that breaks).
 //! - Red LED D13 (PC1): on while armed.
 //!
-//! defmt logs go out over RTT (`probe-rs run`).
+//! defmt logs go out over RTT (`probe-rs run`), through the panic-free logger of `logger.rs`.
 #![no_std]
 #![no_main]
 #![deny(unsafe_code)]
@@ -65,47 +73,32 @@
     clippy::unimplemented
 )]
 
+mod chains;
+mod clock;
+mod hw;
+mod logger;
 mod radio;
+mod source;
 mod spi;
 
-use defmt_rtt as _;
-use freedrop_firmware::drivers::{ad7689::Ad7689, adxl375::Adxl375};
 use freedrop_firmware::packer::Packer;
 use freedrop_firmware::sampler::{Lock, Sampler};
-use freedrop_firmware::source::Standard9;
 use panic_probe as _;
-use stm32f4xx_hal::gpio::{Output, PA4, PB9};
-use stm32f4xx_hal::pac;
-use stm32f4xx_hal::spi::{Spi1, Spi2};
+use source::DmaSource;
 
 /// Channels of the nine-channel layout.
 const C: usize = 9;
 /// Sets in the RAM record: 0.512 s at 10,000 sets/s (92 KiB of SRAM).
 const R: usize = 5120;
 
-/// The ADXL375's SPI device.
-type AccelSpi = spi::Paced<Spi2, PB9<Output>>;
-/// The AD7689's SPI device (its CS is CNV).
-type AdcSpi = spi::Paced<Spi1, PA4<Output>>;
-/// The sample source: ADXL375 at the cg, gyros and nose accelerometers through the AD7689.
-type Source = Standard9<AccelSpi, AdcSpi>;
 /// The interrupt half of the core.
-type Samp = Sampler<'static, Source, C, R>;
-
-/// The µs time base: TIM5 at 1 MHz, 64 bits.
-type Mono = stm32f4xx_hal::timer::MonoTimerUs<pac::TIM5>;
-
-/// µs since boot.
-fn now_us() -> u64 {
-    use rtic_time::Monotonic as _;
-    Mono::now().ticks()
-}
+type Samp = Sampler<'static, DmaSource, C, R>;
 
 /// The core's [`Lock`] over an RTIC shared-resource proxy: `lock` is RTIC's priority-ceiling
 /// lock.
 struct RticLock<M>(M);
 
-impl<M: rtic::Mutex<T = Samp>> Lock<'static, Source, C, R> for RticLock<M> {
+impl<M: rtic::Mutex<T = Samp>> Lock<'static, DmaSource, C, R> for RticLock<M> {
     fn lock<T>(&mut self, f: impl FnOnce(&mut Samp) -> T) -> T {
         self.0.lock(f)
     }
@@ -114,39 +107,36 @@ impl<M: rtic::Mutex<T = Samp>> Lock<'static, Source, C, R> for RticLock<M> {
 #[rtic::app(device = stm32f4xx_hal::pac, peripherals = true)]
 mod app {
     use super::*;
-    use crate::radio::{Link, Port, RX_DROPPED, RX_ERRORS, RX_QUEUE, TX_QUEUE};
+    use crate::chains::{Buffers, Chains};
+    use crate::clock::{self, SampleTimer};
+    use crate::radio::{self, Link, Port, RX_DROPPED, RX_ERRORS, RX_QUEUE, TX_RING};
+    use core::num::NonZeroU32;
     use core::sync::atomic::{AtomicU32, Ordering};
     use freedrop_firmware::config::Config;
+    use freedrop_firmware::drivers::{DriverError, ad7689, adxl375::Adxl375};
     use freedrop_firmware::layout::standard_9;
     use freedrop_firmware::record::Record;
     use freedrop_shared::wire::Encoding;
     use heapless::spsc::{Consumer, Queue};
-    use stm32f4xx_hal::gpio::{Edge, Input, PC1, PC3, PinState, Speed};
+    use stm32f4xx_hal::gpio::{Edge, Input, Output, PC1, PC3, PinState, Speed};
     use stm32f4xx_hal::prelude::*;
-    use stm32f4xx_hal::rcc;
-    use stm32f4xx_hal::serial;
-    use stm32f4xx_hal::spi::{Mode, Phase, Polarity};
-    use stm32f4xx_hal::timer::{CounterHz, Event, Flag};
 
     /// Sample sets per second at boot (the ground can change it: `Command::SetRate`).
-    const RATE_HZ: u32 = 10_000;
-    /// The fastest the sample timer is run; a higher commanded rate shows up as overruns.
+    const RATE_HZ: NonZeroU32 = match NonZeroU32::new(10_000) {
+        Some(r) => r,
+        None => NonZeroU32::MIN,
+    };
+    /// The fastest the sample timer is run; a higher commanded rate shows up as overruns (and
+    /// so does one above the chains' `plan::MAX_CHAIN_RATE_HZ`, about 25,000).
     const MAX_TIMER_HZ: u32 = 50_000;
-    /// Radio modem baud rate (USART3 on the 42 MHz APB1: the divider gives 913,043 baud,
-    /// −0.9 %).
-    const BAUD: u32 = 921_600;
-    /// ADXL375 SPI clock: ≤ 5 MHz; 42 MHz / 16 (the next divider, /8, gives 5.25 MHz).
-    const ADXL375_SCK_HZ: u32 = 2_625_000;
-    /// AD7689 SPI clock: ≤ 40 MHz; 84 MHz / 4.
-    const AD7689_SCK_HZ: u32 = 21_000_000;
     /// The nose accelerometer's location relative to the cg, ft (XBNB, YBNB, ZBNB): (XCG, 0,
     /// −ZCG) of Table 1's 1/15-scale rows 201–206 (XCG 0.9639, ZCG −0.0067), as `freedrop-hil`
     /// places it (`hil-sim/src/budget.rs`, `layout_kind`).
     const NOSE_FT: [f32; 3] = [0.9639, 0.0, 0.0067];
     /// Edges of the release input within this long after the first are bounce, µs.
     const RELEASE_HOLDOFF_US: u64 = 1_000_000;
-    /// The poll loop refills the transmit queue once this much of it is free.
-    const TX_REFILL: usize = TX_QUEUE / 4;
+    /// The poll loop refills the transmit ring once this much of it is free.
+    const TX_REFILL: usize = TX_RING / 4;
     /// Status line every this many µs.
     const STATUS_EVERY_US: u64 = 10_000_000;
 
@@ -155,15 +145,23 @@ mod app {
 
     #[shared]
     struct Shared {
+        /// CPU only: in CCM
+        #[unsafe(link_section = ".ccmram.sampler")]
+        #[allow(unsafe_code)]
         sampler: Samp,
+        /// the last release edge's time, for the next tick
+        release_at: Option<u64>,
     }
 
     #[local]
     struct Local {
-        sample_timer: CounterHz<pac::TIM3>,
-        timer_hz: u32,
+        sample_timer: SampleTimer,
+        chains: Chains,
         release_pin: PC3<Input>,
         port: Port,
+        /// CPU only: in CCM
+        #[unsafe(link_section = ".ccmram.packer")]
+        #[allow(unsafe_code)]
         packer: Packer<C>,
         link: Link,
         uplink: Consumer<'static, u8>,
@@ -173,116 +171,90 @@ mod app {
     #[init(local = [
         record: Record<C, R> = Record::new(),
         rx_queue: Queue<u8, RX_QUEUE> = Queue::new(),
-        tx_queue: Queue<u8, TX_QUEUE> = Queue::new(),
+        bufs: Buffers = Buffers::new(),
     ])]
     fn init(cx: init::Context) -> (Shared, Local) {
         let mut dp = cx.device;
         let mut core = cx.core;
 
-        // Keep the debug port (RTT) alive through `wfi`: debug in sleep, and a DMA clock on so
-        // that the bus matrix stays clocked while the core sleeps.
+        // Keep the debug port (RTT) alive through `wfi`: debug in sleep (the DMA clocks are
+        // on, which keeps the bus matrix clocked while the core sleeps).
         dp.DBGMCU.cr().modify(|_, w| {
             w.dbg_sleep().set_bit();
             w.dbg_stop().set_bit();
             w.dbg_standby().set_bit()
         });
 
-        let mut rcc = dp
-            .RCC
-            .freeze(rcc::Config::hse(12.MHz()).sysclk(spi::SYSCLK_HZ.Hz()));
-        rcc.ahb1enr().modify(|_, w| w.dma1en().set_bit());
+        let clocks = clock::init(&dp.RCC, &dp.FLASH);
+        // The HAL's RCC handle only enables and resets the GPIO ports and SYSCFG: its
+        // `clocks` (the HSI defaults) are never used, nothing here takes a HAL clock figure.
+        let mut rcc = dp.RCC.constrain();
         core.DCB.enable_trace();
         core.DWT.enable_cycle_counter();
         defmt::info!(
-            "freedrop Feather STM32F405: sysclk {} Hz, pclk1 {} Hz, pclk2 {} Hz",
-            rcc.clocks.sysclk().raw(),
-            rcc.clocks.pclk1().raw(),
-            rcc.clocks.pclk2().raw()
+            "freedrop Feather STM32F405: {} Hz from {}",
+            freedrop_feather_plan::SYSCLK_HZ,
+            clocks
         );
 
         // The time base first: every timestamp comes from it.
-        dp.TIM5.monotonic_us(&mut core.NVIC, &mut rcc);
+        clock::start_timebase(dp.TIM5);
 
         let gpioa = dp.GPIOA.split(&mut rcc);
         let gpiob = dp.GPIOB.split(&mut rcc);
         let gpioc = dp.GPIOC.split(&mut rcc);
         let led = gpioc.pc1.into_push_pull_output_in_state(PinState::Low);
 
-        // ADXL375 on SPI2 (the Feather's SCK/MI/MO), mode 3.
-        let spi2 = dp.SPI2.spi(
-            (
-                Some(gpiob.pb13.into_alternate().speed(Speed::High)),
-                Some(gpiob.pb14.into_alternate().speed(Speed::High)),
-                Some(gpiob.pb15.into_alternate().speed(Speed::High)),
-            ),
-            Mode {
-                polarity: Polarity::IdleHigh,
-                phase: Phase::CaptureOnSecondTransition,
-            },
-            ADXL375_SCK_HZ.Hz(),
-            &mut rcc,
-        );
+        // ADXL375 on SPI2 (the Feather's SCK/MI/MO), mode 3; configured polled, then by DMA.
+        let _sck = gpiob.pb13.into_alternate::<5>().speed(Speed::High);
+        let _miso = gpiob.pb14.into_alternate::<5>().speed(Speed::High);
+        let _mosi = gpiob.pb15.into_alternate::<5>().speed(Speed::High);
         let accel_cs = gpiob.pb9.into_push_pull_output_in_state(PinState::High);
+        let spi2 = spi::Spi2Polled::new(dp.SPI2);
         let Ok(accel_spi) = spi::Paced::new(spi2, accel_cs, spi::ADXL375);
         let accel = match Adxl375::new(accel_spi) {
-            Ok(a) => a,
-            Err(freedrop_firmware::drivers::DriverError::WrongDevice(id)) => defmt::panic!(
-                "ADXL375 (SPI2, CS D10/PB9): DEVID reads {=u8:#04x}, not 0xe5 — check the wiring",
-                id
-            ),
-            Err(_) => defmt::panic!("ADXL375 (SPI2, CS D10/PB9): SPI error"),
+            Ok(_) => true,
+            Err(DriverError::WrongDevice(id)) => {
+                defmt::error!(
+                    "ADXL375 (SPI2, CS D10/PB9): DEVID reads {=u8:#04x}, not 0xe5 — check the wiring; cg channels read 0 (SensorFault 0/3 once a second)",
+                    id
+                );
+                false
+            }
+            Err(_) => {
+                defmt::error!("ADXL375 (SPI2, CS D10/PB9): no answer on the bus");
+                false
+            }
         };
 
-        // AD7689 on SPI1 (A1/A2/A3), mode 0; CNV high (converting) when deselected.
-        let spi1 = dp.SPI1.spi(
-            (
-                Some(gpioa.pa5.into_alternate().speed(Speed::VeryHigh)),
-                Some(gpioa.pa6.into_alternate().speed(Speed::VeryHigh)),
-                Some(gpioa.pa7.into_alternate().speed(Speed::VeryHigh)),
-            ),
-            Mode {
-                polarity: Polarity::IdleLow,
-                phase: Phase::CaptureOnFirstTransition,
-            },
-            AD7689_SCK_HZ.Hz(),
-            &mut rcc,
-        );
-        let cnv = gpioa
+        // AD7689 on SPI1 (A1/A2/A3), mode 0; CNV high (converting) when not reading.
+        let _sck = gpioa.pa5.into_alternate::<5>().speed(Speed::VeryHigh);
+        let _miso = gpioa.pa6.into_alternate::<5>().speed(Speed::VeryHigh);
+        let _mosi = gpioa.pa7.into_alternate::<5>().speed(Speed::VeryHigh);
+        let _cnv = gpioa
             .pa4
             .into_push_pull_output_in_state(PinState::High)
             .speed(Speed::VeryHigh);
-        let Ok(adc_spi) = spi::Paced::new(spi1, cnv, spi::AD7689);
-        let adc = Ad7689::new(adc_spi);
+        let chains = Chains::new(cx.local.bufs, ad7689::config_word, dp.SPI1, dp.TIM1, accel);
 
         let layout = standard_9(NOSE_FT);
         let cfg = Config {
             model_id: "TANK600",
-            sample_rate_hz: RATE_HZ,
+            sample_rate_hz: RATE_HZ.get(),
             // 12.8 ms at 10,000 sets/s, the longest a block may be: the fewest frame headers
             block_len: 128,
             encoding: Encoding::Rice,
             description_every_us: 1_000_000,
             housekeeping_every_us: 1_000_000,
         };
-        let sampler = Sampler::new(Standard9::new(accel, adc), &layout, &cfg, cx.local.record);
+        let sampler = Sampler::new(DmaSource::new(), &layout, &cfg, cx.local.record);
         let packer = Packer::new(layout, cfg);
 
-        // The radio modem on USART3 (the Feather's TX/RX).
-        let port = match dp.USART3.serial(
-            (gpiob.pb10, gpiob.pb11),
-            serial::Config::default()
-                .baudrate(BAUD.bps())
-                .wordlength_8()
-                .parity_none(),
-            &mut rcc,
-        ) {
-            Ok(p) => p,
-            Err(_) => defmt::panic!("USART3: {} baud cannot be set", BAUD),
-        };
-        let (tx, mut rx) = port.split();
-        rx.listen();
+        // The radio modem on USART6 (the Feather's D6/D5).
+        let _tx = gpioc.pc6.into_alternate::<8>();
+        let _rx = gpioc.pc7.into_alternate::<8>();
+        radio::init(&dp.USART6);
         let (uplink_in, uplink) = cx.local.rx_queue.split();
-        let (downlink, downlink_out) = cx.local.tx_queue.split();
 
         // Release input: D11 (PC3) on EXTI3.
         let mut syscfg = dp.SYSCFG.constrain(&mut rcc);
@@ -291,84 +263,111 @@ mod app {
         release_pin.trigger_on_edge(&mut dp.EXTI, Edge::Rising);
         release_pin.enable_interrupt(&mut dp.EXTI);
 
-        // The sample timer.
-        let mut sample_timer = dp.TIM3.counter_hz(&mut rcc);
-        if sample_timer.start(RATE_HZ.Hz()).is_err() {
-            defmt::panic!("TIM3: cannot run at {} Hz", RATE_HZ);
-        }
-        sample_timer.listen(Event::Update);
+        // The sample timer, last.
+        let sample_timer = SampleTimer::new(dp.TIM3, RATE_HZ);
 
         defmt::info!(
             "{} channels at {} sets/s, blocks of {}, record {} sets; radio {} baud; disarmed",
             C,
-            RATE_HZ,
+            RATE_HZ.get(),
             cfg.block_len,
             R,
-            BAUD
+            radio::BAUD
         );
         (
-            Shared { sampler },
+            Shared {
+                sampler,
+                release_at: None,
+            },
             Local {
                 sample_timer,
-                timer_hz: RATE_HZ,
+                chains,
                 release_pin,
-                port: Port::new(tx, rx, uplink_in, downlink_out),
+                port: Port::new(uplink_in),
                 packer,
-                link: Link::new(downlink),
+                link: Link::new(),
                 uplink,
                 led,
             },
         )
     }
 
-    /// The radio's USART: above the sampler (no FIFO: a byte every 10.9 µs).
-    #[task(binds = USART3, priority = 3, local = [port])]
-    fn radio(cx: radio::Context) {
+    /// The time base's half periods (above everything: it must run within 35 minutes).
+    #[task(binds = TIM5, priority = 4)]
+    fn timebase(_: timebase::Context) {
+        clock::on_timebase_interrupt();
+    }
+
+    /// The radio's receiver: above the sampler (no FIFO: a byte every 10.9 µs).
+    #[task(binds = USART6, priority = 3, local = [port])]
+    fn radio_rx(cx: radio_rx::Context) {
         cx.local.port.on_interrupt();
     }
 
-    /// The sample timer: one set per interrupt.
-    #[task(binds = TIM3, priority = 2, shared = [sampler], local = [sample_timer, timer_hz])]
+    /// The ADXL375's DMA transfer is in: CS high.
+    #[task(binds = DMA1_STREAM3, priority = 3)]
+    fn accel_done(_: accel_done::Context) {
+        crate::chains::on_adxl_done();
+    }
+
+    /// The sample timer: start the chains, hand the last tick's set to the sampler.
+    #[task(
+        binds = TIM3,
+        priority = 2,
+        shared = [sampler, release_at],
+        local = [sample_timer, chains]
+    )]
     fn sample(mut cx: sample::Context) {
-        cx.local.sample_timer.clear_flags(Flag::Update);
-        let now = now_us();
+        cx.local.sample_timer.clear();
+        let now = clock::now_us();
+        let Some((at, reading)) = cx.local.chains.tick(now) else {
+            return;
+        };
+        let release = cx.shared.release_at.lock(|r| r.take());
         let rate = cx.shared.sampler.lock(|s| {
-            s.tick(now);
+            s.source_mut().load(&reading);
+            s.tick(at);
+            if let Some(t) = release {
+                s.release(t);
+            }
             s.rate_hz()
         });
         TICKS.fetch_add(1, Ordering::Release);
         // An uplink SetRate changed the rate: reprogram the timer (the sampler rebases its
         // time at the next tick).
         let want = rate.clamp(1, MAX_TIMER_HZ);
-        if want != *cx.local.timer_hz {
-            let old = *cx.local.timer_hz;
-            if cx.local.sample_timer.start(want.Hz()).is_ok() {
-                *cx.local.timer_hz = want;
-            } else {
-                // (cannot fail for 1..=MAX_TIMER_HZ at 84 MHz; never leave the timer stopped)
-                let _ = cx.local.sample_timer.start(old.Hz());
-            }
+        if want != cx.local.sample_timer.hz()
+            && let Some(hz) = NonZeroU32::new(want)
+        {
+            cx.local.sample_timer.set_rate(hz);
         }
     }
 
-    /// The release input (breakwire or burn-bolt): the t = 0 marker, to within a tick.
+    /// The release input (breakwire or burn-bolt): the t = 0 marker, passed on at the next
+    /// tick (after that tick's set, which was sampled before the edge).
     #[task(
         binds = EXTI3,
         priority = 2,
-        shared = [sampler],
+        shared = [release_at],
         local = [release_pin, last: Option<u64> = None]
     )]
     fn release(mut cx: release::Context) {
         cx.local.release_pin.clear_interrupt_pending_bit();
-        let now = now_us();
+        let now = clock::now_us();
         if cx
             .local
             .last
             .is_none_or(|t| now.saturating_sub(t) >= RELEASE_HOLDOFF_US)
         {
             *cx.local.last = Some(now);
-            cx.shared.sampler.lock(|s| s.release(now));
+            cx.shared.release_at.lock(|r| *r = Some(now));
         }
+    }
+
+    /// The downlink's DMA: the next run of the ring.
+    #[task(binds = DMA2_STREAM7, priority = 1)]
+    fn radio_tx(_: radio_tx::Context) {
+        radio::on_tx_interrupt();
     }
 
     /// The poll loop: the packer, the uplink, and sleep.
@@ -397,7 +396,7 @@ mod app {
                 continue;
             }
             seen = ticks;
-            let now = now_us();
+            let now = clock::now_us();
             packer.poll(now, &mut lock, link);
             link.kick();
 

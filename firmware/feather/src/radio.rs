@@ -1,58 +1,95 @@
-//! The radio modem's serial port (USART3, 921,600 baud 8N1), interrupt-driven both ways.
+//! The radio modem's serial port: USART6 (the Feather's D6 = PC6 TX, D5 = PC7 RX), 921,600
+//! baud 8N1 from the 84 MHz APB2 (BRR 91: 923,077 baud, +0.16 %; USART3 on the 42 MHz APB1
+//! would give −0.9 %, and its transmit DMA streams are SPI2's).
 //!
-//! The STM32F4's USART has no FIFO: at 921,600 baud a byte comes every 10.9 µs, less than a
-//! sample tick takes, so the USART interrupt runs above the sample timer, and its work is a
-//! byte or two per entry:
-//! - receive (the uplink): each byte into the [`RX_QUEUE`]-byte queue, which the poll loop
-//!   drains into `Packer::receive`;
-//! - transmit (the downlink): the poll loop's `Packer::poll` writes into [`Link`], an
-//!   `embedded_hal_nb` serial writer over the [`TX_QUEUE`]-byte queue; [`Link::kick`] pends
-//!   the interrupt, which then moves a byte out at each TXE until the queue is empty, and
-//!   stops listening to TXE then.
-//!
-//! Both queues are lock-free single-producer single-consumer rings (`heapless::spsc`).
-use core::convert::Infallible;
-use core::sync::atomic::{AtomicU32, Ordering};
-use embedded_hal_nb::serial::{ErrorType, Read, Write};
-use heapless::spsc::{Consumer, Producer};
-use stm32f4xx_hal::pac::{Interrupt, USART3};
-use stm32f4xx_hal::serial::{Rx, Tx, TxISR, TxListen};
+//! - Transmit (the downlink) by DMA: the poll loop's `Packer::poll` writes into [`Link`], a
+//!   byte ring in SRAM ([`TX_RING`] slots; DMA cannot reach the CCM); [`Link::kick`] pends
+//!   DMA2 stream 7's interrupt, which starts a transfer of the contiguous run at the ring's
+//!   tail, and at each transfer's end moves the tail on and starts the next run. The CPU's
+//!   work is a handful of register writes per run (up to the whole ring, 11 ms of the link),
+//!   not an interrupt per byte.
+//! - Receive (the uplink): a byte per RXNE interrupt into the [`RX_QUEUE`]-byte queue, which
+//!   the poll loop drains into `Packer::receive` (commands are short and rare). The USART
+//!   has no FIFO: at 921,600 baud a byte comes every 10.9 µs, so its interrupt is above the
+//!   sampler's.
+#![allow(unsafe_code)]
 
-/// Slots of the receive queue (one fewer bytes): uplink commands are short and rare.
+use crate::hw::{self, rd, set, sxcr, wr};
+use core::cell::UnsafeCell;
+use core::convert::Infallible;
+use core::sync::atomic::{AtomicU32, AtomicUsize, Ordering};
+use embedded_hal_nb::serial::{ErrorType, Write};
+use freedrop_feather_plan::{self as plan, RingIdx};
+use heapless::spsc::Producer;
+use stm32f4xx_hal::pac::{self, Interrupt};
+
+/// Slots of the receive queue (one fewer bytes).
 pub const RX_QUEUE: usize = 256;
-/// Slots of the transmit queue: 11 ms of the link, on top of the packer's own 8 KiB.
-pub const TX_QUEUE: usize = 1024;
+/// Slots of the transmit ring (one fewer bytes): 11 ms of the link, on top of the packer's
+/// own buffer.
+pub const TX_RING: usize = 1024;
+/// Baud rate.
+pub const BAUD: u32 = 921_600;
+/// USART6 BRR for [`BAUD`].
+const BRR: u32 = plan::usart_brr(plan::PCLK2_HZ, BAUD);
+const _: () = assert!(BRR >= 16 && BRR <= 0xFFFF);
 
 /// Bytes lost to receive errors (overrun, framing, noise, parity).
 pub static RX_ERRORS: AtomicU32 = AtomicU32::new(0);
 /// Bytes lost because the receive queue was full.
 pub static RX_DROPPED: AtomicU32 = AtomicU32::new(0);
 
-/// The downlink as the packer sees it: a non-blocking byte writer into the transmit queue.
+/// DMA2 stream of USART6 TX (channel 5).
+const S_TX: usize = 7;
+
+type Idx = RingIdx<TX_RING>;
+
+/// The transmit ring: written by the poll loop at `head`, read by the DMA from `tail`.
+struct Ring {
+    buf: UnsafeCell<[u8; TX_RING]>,
+    head: AtomicUsize,
+    tail: AtomicUsize,
+    /// bytes of the run the DMA is sending (0: idle)
+    run: AtomicUsize,
+}
+
+// SAFETY: one producer (`Link`, the poll loop) writes only the free slots [head, tail − 1);
+// one consumer (the DMA and its interrupt) reads only [tail, head); the indices are atomics
+// published with Release/Acquire.
+unsafe impl Sync for Ring {}
+
+/// In SRAM (the default `.bss`): the DMA reads it.
+static RING: Ring = Ring {
+    buf: UnsafeCell::new([0; TX_RING]),
+    head: AtomicUsize::new(0),
+    tail: AtomicUsize::new(0),
+    run: AtomicUsize::new(0),
+};
+
+/// The downlink as the packer sees it: a non-blocking byte writer into the ring.
 pub struct Link {
-    queue: Producer<'static, u8>,
     queued: bool,
 }
 
 impl Link {
-    /// Over the producer end of the transmit queue.
-    pub fn new(queue: Producer<'static, u8>) -> Self {
-        Link {
-            queue,
-            queued: false,
-        }
+    /// The producer end of the ring (one `Link` only: `init` makes it once).
+    pub fn new() -> Self {
+        Link { queued: false }
     }
 
-    /// Free bytes in the transmit queue.
+    /// Free bytes in the ring.
     pub fn room(&self) -> usize {
-        self.queue.capacity().saturating_sub(self.queue.len())
+        Idx::room(
+            RING.head.load(Ordering::Relaxed),
+            RING.tail.load(Ordering::Acquire),
+        )
     }
 
-    /// Have the USART interrupt start sending, if bytes were queued since the last kick.
+    /// Have the DMA start sending, if bytes were queued since the last kick.
     pub fn kick(&mut self) {
         if self.queued {
             self.queued = false;
-            rtic::pend(Interrupt::USART3);
+            rtic::pend(Interrupt::DMA2_STREAM7);
         }
     }
 }
@@ -63,16 +100,21 @@ impl ErrorType for Link {
 
 impl Write<u8> for Link {
     fn write(&mut self, byte: u8) -> nb::Result<(), Infallible> {
-        self.queue
-            .enqueue(byte)
-            .map_err(|_| nb::Error::WouldBlock)?;
+        let head = RING.head.load(Ordering::Relaxed);
+        let next = Idx::next(head);
+        if next == RING.tail.load(Ordering::Acquire) {
+            return Err(nb::Error::WouldBlock);
+        }
+        // SAFETY: slot `head` is free (not in [tail, head)): the DMA does not read it.
+        unsafe { RING.buf.get().cast::<u8>().add(head).write_volatile(byte) };
+        RING.head.store(next, Ordering::Release);
         self.queued = true;
         Ok(())
     }
 
-    /// Done once the queue is empty (the last byte may still be in the shift register).
+    /// Done once the ring is empty (the last bytes may still be in the USART).
     fn flush(&mut self) -> nb::Result<(), Infallible> {
-        if self.queue.is_empty() {
+        if RING.head.load(Ordering::Relaxed) == RING.tail.load(Ordering::Acquire) {
             Ok(())
         } else {
             Err(nb::Error::WouldBlock)
@@ -80,57 +122,86 @@ impl Write<u8> for Link {
     }
 }
 
-/// The USART interrupt's half: the port and the queue ends it feeds and drains.
+/// USART6 at [`BAUD`], receive interrupt on, transmit by DMA (the pins already in AF8).
+pub fn init(usart: &pac::USART6) {
+    wr!(usart.cr1(), 0);
+    wr!(usart.brr(), BRR);
+    // DMAT (transmit by DMA)
+    wr!(usart.cr3(), 1 << 7);
+    // UE, RXNEIE, TE, RE (8N1, oversampling by 16)
+    wr!(usart.cr1(), (1 << 13) | (1 << 5) | (1 << 3) | (1 << 2));
+}
+
+/// DMA2 stream 7's interrupt (a run sent, or a kick): move the tail on, start the next run.
+pub fn on_tx_interrupt() {
+    let d = hw::dma2();
+    let st = d.st(S_TX);
+    if rd!(st.cr()) & sxcr::EN != 0 {
+        // a run is on its way: its end comes back here
+        return;
+    }
+    let mut tail = RING.tail.load(Ordering::Relaxed);
+    let sent = RING.run.swap(0, Ordering::Relaxed);
+    if sent != 0 {
+        tail = Idx::advance(tail, sent);
+        RING.tail.store(tail, Ordering::Release);
+    }
+    let head = RING.head.load(Ordering::Acquire);
+    let run = Idx::run(head, tail);
+    if run == 0 {
+        wr!(d.hifcr(), hw::stream_flags(S_TX));
+        return;
+    }
+    RING.run.store(run, Ordering::Relaxed);
+    // SAFETY: the address of slot `tail` of the ring (no reference is made).
+    let from = unsafe { RING.buf.get().cast::<u8>().add(tail) } as u32;
+    // SAFETY: only the address of USART6 DR.
+    let dr = unsafe { (*pac::USART6::ptr()).dr().as_ptr() } as u32;
+    hw::program(
+        d,
+        S_TX,
+        sxcr::chsel(5)
+            | sxcr::DIR_M2P
+            | sxcr::MINC
+            | sxcr::PSIZE_8
+            | sxcr::MSIZE_8
+            | sxcr::PL_LOW
+            | sxcr::TCIE,
+        dr,
+        from,
+        run as u16,
+    );
+    set!(st.cr(), sxcr::EN);
+}
+
+/// The USART6 interrupt: a received byte into the uplink queue.
 pub struct Port {
-    tx: Tx<USART3>,
-    rx: Rx<USART3>,
     uplink: Producer<'static, u8>,
-    downlink: Consumer<'static, u8>,
 }
 
 impl Port {
-    /// Over the split port (receive interrupt already enabled) and the queue ends.
-    pub fn new(
-        tx: Tx<USART3>,
-        rx: Rx<USART3>,
-        uplink: Producer<'static, u8>,
-        downlink: Consumer<'static, u8>,
-    ) -> Self {
-        Port {
-            tx,
-            rx,
-            uplink,
-            downlink,
-        }
+    /// Over the receive queue's producer end.
+    pub fn new(uplink: Producer<'static, u8>) -> Self {
+        Port { uplink }
     }
 
-    /// The USART3 interrupt: a received byte in, the next byte to send out.
+    /// A received byte in (or counted as lost).
     #[inline]
     pub fn on_interrupt(&mut self) {
-        // At most a couple of passes: RXNE holds one byte, and an error flag (overrun, noise,
-        // framing, parity: set together with RXNE) is cleared by the read that reports it.
-        for _ in 0..2 {
-            match self.rx.read() {
-                Ok(b) => {
-                    if self.uplink.enqueue(b).is_err() {
-                        RX_DROPPED.fetch_add(1, Ordering::Relaxed);
-                    }
-                }
-                Err(nb::Error::WouldBlock) => break,
-                Err(nb::Error::Other(_)) => {
-                    RX_ERRORS.fetch_add(1, Ordering::Relaxed);
-                }
-            }
+        // SAFETY: USART6's SR and DR: read here only (the DMA writes DR, a different
+        // direction of the same register address).
+        let u = unsafe { &*pac::USART6::ptr() };
+        let sr = rd!(u.sr());
+        // RXNE (5) or an error flag (ORE 3, NE 2, FE 1, PE 0): the read of SR then DR clears
+        // them
+        if sr & 0b10_1111 == 0 {
+            return;
         }
-        if self.tx.is_tx_empty() {
-            match self.downlink.dequeue() {
-                Some(b) => {
-                    // cannot block: TXE is set
-                    let _ = self.tx.write(b);
-                    self.tx.listen();
-                }
-                None => self.tx.unlisten(),
-            }
+        let b = rd!(u.dr()) as u8;
+        if sr & 0b1111 != 0 {
+            RX_ERRORS.fetch_add(1, Ordering::Relaxed);
+        } else if self.uplink.enqueue(b).is_err() {
+            RX_DROPPED.fetch_add(1, Ordering::Relaxed);
         }
     }
 }

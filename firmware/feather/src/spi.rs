@@ -3,19 +3,97 @@
 //! at a time), and [`Paced`] drives its chip select with the timing the part needs between
 //! transactions, which a plain `ExclusiveDevice` does not know about.
 //!
+//! Since the sensors' transfers went to DMA (`chains.rs`), this is what `init` uses to
+//! configure the ADXL375 through the core's driver (ID check, three register writes), on
+//! [`Spi2Polled`], a polled SPI2 whose every wait is bounded.
+//!
 //! Times are measured on the DWT cycle counter (enabled in `init`), in core clock cycles.
+use crate::hw::{rd, set, wr};
 use cortex_m::peripheral::DWT;
 use embedded_hal::delay::DelayNs;
 use embedded_hal::digital::OutputPin;
-use embedded_hal::spi::{ErrorType, Operation, SpiBus, SpiDevice};
+use embedded_hal::spi::{ErrorKind, ErrorType, Operation, SpiBus, SpiDevice};
 use embedded_hal_bus::spi::DeviceError;
+use freedrop_feather_plan::{self as plan, cycles};
+use stm32f4xx_hal::pac;
 
-/// Core clock, Hz (`rcc::Config` in `init` sets it).
-pub const SYSCLK_HZ: u32 = 168_000_000;
+/// SPI2 (the ADXL375's bus), polled: mode 3, 8 bits, PCLK1 / 16 = 2.625 MHz, software NSS.
+pub struct Spi2Polled(pac::SPI2);
 
-/// `ns` nanoseconds in core clock cycles, rounded up.
-pub const fn cycles(ns: u32) -> u32 {
-    ((ns as u64 * SYSCLK_HZ as u64).div_ceil(1_000_000_000)) as u32
+/// Polls of TXE/RXNE before a byte counts as lost: a byte takes 3 µs, 512 core cycles.
+const BYTE_POLLS: u32 = 10_000;
+
+impl Spi2Polled {
+    /// SPI2 configured and enabled (its pins already in their alternate function).
+    pub fn new(spi: pac::SPI2) -> Self {
+        // CPHA, CPOL, MSTR, BR, SSI, SSM
+        wr!(spi.cr1(), 0);
+        wr!(
+            spi.cr1(),
+            0b11 | (1 << 2) | (plan::ADXL375_SPI_BR << 3) | (1 << 8) | (1 << 9)
+        );
+        wr!(spi.cr2(), 0);
+        set!(spi.cr1(), 1 << 6);
+        Spi2Polled(spi)
+    }
+
+    fn exchange(&mut self, out: u8) -> Result<u8, ErrorKind> {
+        let s = &self.0;
+        if !(0..BYTE_POLLS).any(|_| rd!(s.sr()) & 0b10 != 0) {
+            return Err(ErrorKind::Other);
+        }
+        wr!(s.dr(), u32::from(out));
+        if !(0..BYTE_POLLS).any(|_| rd!(s.sr()) & 0b1 != 0) {
+            return Err(ErrorKind::Other);
+        }
+        Ok(rd!(s.dr()) as u8)
+    }
+}
+
+impl ErrorType for Spi2Polled {
+    type Error = ErrorKind;
+}
+
+impl SpiBus for Spi2Polled {
+    fn read(&mut self, words: &mut [u8]) -> Result<(), ErrorKind> {
+        for w in words {
+            *w = self.exchange(0)?;
+        }
+        Ok(())
+    }
+
+    fn write(&mut self, words: &[u8]) -> Result<(), ErrorKind> {
+        for &w in words {
+            self.exchange(w)?;
+        }
+        Ok(())
+    }
+
+    fn transfer(&mut self, read: &mut [u8], write: &[u8]) -> Result<(), ErrorKind> {
+        for i in 0..read.len().max(write.len()) {
+            let r = self.exchange(write.get(i).copied().unwrap_or(0))?;
+            if let Some(slot) = read.get_mut(i) {
+                *slot = r;
+            }
+        }
+        Ok(())
+    }
+
+    fn transfer_in_place(&mut self, words: &mut [u8]) -> Result<(), ErrorKind> {
+        for w in words {
+            *w = self.exchange(*w)?;
+        }
+        Ok(())
+    }
+
+    fn flush(&mut self) -> Result<(), ErrorKind> {
+        // BSY clear (bit 7)
+        if (0..BYTE_POLLS).any(|_| rd!(self.0.sr()) & 0x80 == 0) {
+            Ok(())
+        } else {
+            Err(ErrorKind::Other)
+        }
+    }
 }
 
 /// Spin until `n` cycles have passed since the cycle count `since`.
@@ -56,15 +134,6 @@ pub struct Timing {
 pub const ADXL375: Timing = Timing {
     cs_high: cycles(150),
     cycle: 0,
-};
-
-/// AD7689 (data sheet Rev. D, VDD 4.5–5.5 V), CS mode, read after conversion: CS is CNV, and
-/// its rising edge starts a conversion. The result is there t_CONV ≤ 2.2 µs later (CNV must
-/// stay high until then), and conversions start t_CYC ≥ 4 µs apart (250 kSPS). With the
-/// driver's n + 2 transfers for n channels, the six channels of a set take 8 × 4 µs.
-pub const AD7689: Timing = Timing {
-    cs_high: cycles(2_200),
-    cycle: cycles(4_000),
 };
 
 /// An SPI device alone on its bus, its chip select paced by a [`Timing`].
