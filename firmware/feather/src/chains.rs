@@ -88,6 +88,8 @@ pub struct Chains {
     pace: Pace,
     /// reports of a missing ADXL375: once a second at 10,000 sets/s
     absent: FaultGate,
+    /// a stall to report with the next set
+    stalled: Option<Fault>,
 }
 
 // SAFETY: `bufs` is the one pointer to a `&'static mut Buffers` given up in `new`; the
@@ -159,6 +161,7 @@ impl Chains {
             accel,
             pace: Pace::default(),
             absent: FaultGate::new(10_000),
+            stalled: None,
         };
         chains.arm_adc();
         chains.arm_adxl_streams();
@@ -347,8 +350,40 @@ impl Chains {
                 code: 2,
             }));
         }
+        r.fault = self.stalled.take().or(r.fault);
         self.arm_adc();
         r
+    }
+
+    /// Stop both chains where they are (a stall), CS high, the streams re-armed; the fault
+    /// (code 5, on the chain that had not finished) goes out with the next set.
+    fn abort(&mut self) {
+        // SAFETY: TIM1 is this module's.
+        let t = unsafe { &*pac::TIM1::ptr() };
+        let adc_stuck =
+            rd!(t.cr1()) & 1 != 0 || rd!(hw::dma2().lisr()) & hw::stream_tcif(S_ADC_RX) == 0;
+        clr!(t.cr1(), 1);
+        wr!(t.cnt(), 0);
+        let d = hw::dma1();
+        clr!(d.st(S_ADXL_TX).cr(), sxcr::EN);
+        clr!(d.st(S_ADXL_RX).cr(), sxcr::EN);
+        wr!(gpiob().bsrr(), 1 << CS_PIN);
+        ADXL_BUSY.store(false, Ordering::Release);
+        // SAFETY: SPI1's registers (this module's): drop a word left in DR
+        let _ = rd!(unsafe { &*pac::SPI1::ptr() }.dr());
+        self.arm_adc();
+        self.arm_adxl_streams();
+        self.stalled = Some(if adc_stuck {
+            Fault {
+                channel: 3,
+                code: 5,
+            }
+        } else {
+            Fault {
+                channel: 0,
+                code: 5,
+            }
+        });
     }
 
     /// The sample tick at `now_us`: start the chains, and the set of the ones the last tick
@@ -361,6 +396,11 @@ impl Chains {
                 None
             }
             Step::Busy => None,
+            Step::Stalled => {
+                self.abort();
+                self.start();
+                None
+            }
             Step::Deliver { at } => {
                 let r = self.take();
                 self.start();

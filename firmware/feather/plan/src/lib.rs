@@ -206,12 +206,19 @@ pub enum Step {
     /// goes out at a later tick with its own time, and the sampler counts the ticks in
     /// between as an overrun.
     Busy,
+    /// A chain has not finished for [`STALL_TICKS`] ticks (a lost DMA request or interrupt):
+    /// stop both, report a fault, start again; the set is lost (an overrun).
+    Stalled,
 }
+
+/// Busy ticks in a row after which the chains count as stalled.
+pub const STALL_TICKS: u32 = 4;
 
 /// The chains' state across ticks.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Pace {
     started: Option<u64>,
+    busy: u32,
 }
 
 impl Pace {
@@ -222,8 +229,18 @@ impl Pace {
                 self.started = Some(now_us);
                 Step::Start
             }
-            Some(_) if !done => Step::Busy,
+            Some(_) if !done => {
+                self.busy += 1;
+                if self.busy >= STALL_TICKS {
+                    self.busy = 0;
+                    self.started = Some(now_us);
+                    Step::Stalled
+                } else {
+                    Step::Busy
+                }
+            }
             Some(at) => {
+                self.busy = 0;
                 self.started = Some(now_us);
                 Step::Deliver { at }
             }
@@ -394,6 +411,12 @@ mod tests {
         assert_eq!(p.tick(400, false), Step::Busy);
         assert_eq!(p.tick(500, true), Step::Deliver { at: 300 });
         assert_eq!(p.tick(600, true), Step::Deliver { at: 500 });
+        // stuck: restarted at the fourth busy tick, delivered from the restart on
+        assert_eq!(p.tick(700, false), Step::Busy);
+        assert_eq!(p.tick(800, false), Step::Busy);
+        assert_eq!(p.tick(900, false), Step::Busy);
+        assert_eq!(p.tick(1000, false), Step::Stalled);
+        assert_eq!(p.tick(1100, true), Step::Deliver { at: 1000 });
     }
 
     #[test]
