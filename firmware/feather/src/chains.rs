@@ -351,8 +351,25 @@ impl Chains {
             }));
         }
         r.fault = self.stalled.take().or(r.fault);
-        self.arm_adc();
+        self.rearm_adc();
         r
+    }
+
+    /// Re-arm the AD7689 chain's streams for the next set (they stopped at their count; their
+    /// addresses and configuration stay): flags cleared, counts reloaded, enabled.
+    fn rearm_adc(&mut self) {
+        let d = hw::dma2();
+        wr!(
+            d.lifcr(),
+            hw::stream_flags(S_ADC_RX) | hw::stream_flags(S_CNV_LOW) | hw::stream_flags(S_ADC_TX)
+        );
+        wr!(d.hifcr(), hw::stream_flags(S_CNV_HIGH));
+        compiler_fence(Ordering::Release);
+        for s in [S_ADC_RX, S_ADC_TX, S_CNV_LOW, S_CNV_HIGH] {
+            let st = d.st(s);
+            wr!(st.ndtr(), ADC_WORDS as u32);
+            set!(st.cr(), sxcr::EN);
+        }
     }
 
     /// Stop both chains where they are (a stall), CS high, the streams re-armed; the fault

@@ -110,6 +110,7 @@ mod app {
     use crate::chains::{Buffers, Chains};
     use crate::clock::{self, SampleTimer};
     use crate::radio::{self, Link, Port, RX_DROPPED, RX_ERRORS, RX_QUEUE, TX_RING};
+    use core::mem::MaybeUninit;
     use core::num::NonZeroU32;
     use core::sync::atomic::{AtomicU32, Ordering};
     use freedrop_firmware::config::Config;
@@ -159,10 +160,8 @@ mod app {
         chains: Chains,
         release_pin: PC3<Input>,
         port: Port,
-        /// CPU only: in CCM
-        #[unsafe(link_section = ".ccmram.packer")]
-        #[allow(unsafe_code)]
-        packer: Packer<C>,
+        /// CPU only: in CCM (built in place there, see `init`)
+        packer: &'static mut Packer<C>,
         link: Link,
         uplink: Consumer<'static, u8>,
         led: PC1<Output>,
@@ -172,6 +171,12 @@ mod app {
         record: Record<C, R> = Record::new(),
         rx_queue: Queue<u8, RX_QUEUE> = Queue::new(),
         bufs: Buffers = Buffers::new(),
+        // The packer (24 KB, CPU only) is built in place in CCM: returned by value from
+        // `init` it would be built on init's stack and copied into RTIC's resource (init's
+        // frame was 50 KB, more than the 36 KB of stack).
+        #[unsafe(link_section = ".ccmram.packer")]
+        #[allow(unsafe_code)]
+        packer_slot: MaybeUninit<Packer<C>> = MaybeUninit::uninit(),
     ])]
     fn init(cx: init::Context) -> (Shared, Local) {
         let mut dp = cx.device;
@@ -248,7 +253,7 @@ mod app {
             housekeeping_every_us: 1_000_000,
         };
         let sampler = Sampler::new(DmaSource::new(), &layout, &cfg, cx.local.record);
-        let packer = Packer::new(layout, cfg);
+        let packer = cx.local.packer_slot.write(Packer::new(layout, cfg));
 
         // The radio modem on USART6 (the Feather's D6/D5).
         let _tx = gpioc.pc6.into_alternate::<8>();
