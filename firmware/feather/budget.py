@@ -21,9 +21,10 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--rice", nargs=2, type=float, default=[637, 3944], metavar=("TICK", "MAIN"))
     ap.add_argument("--raw", nargs=2, type=float, default=[637, 2486], metavar=("TICK", "MAIN"))
-    ap.add_argument("--chain-tick", type=float, default=250,
-                    help="instructions the Feather's tick adds for the DMA chains (decode, re-arm, start, hand-over): "
-                         "estimated from the disassembly of TIM3's deliver path")
+    ap.add_argument("--chain-tick", type=float, default=350,
+                    help="instructions the Feather adds per set for the DMA chains: TIM3 (decode, re-arm, start, "
+                         "hand-over; about 250 of its 519) and SPI3 (`deliver` around Sampler::tick; about 100 of 143): "
+                         "estimated from the disassembly, not measured")
     ap.add_argument("--cs-isr", type=float, default=28,
                     help="instructions of DMA1_STREAM3 (ADXL375 CS high), once a set (disassembly: 28)")
     ap.add_argument("--tx-isr", type=float, default=104,
@@ -42,7 +43,7 @@ def main():
     ap.add_argument("--cpi", nargs="+", type=float, default=[1.0, 1.5])
     a = ap.parse_args()
 
-    interrupts = 1 + 1 + a.tx_runs_per_set  # TIM3, DMA1_STREAM3, DMA2_STREAM7
+    interrupts = 3 + a.tx_runs_per_set  # TIM3, SPI3 (deliver), DMA1_STREAM3, DMA2_STREAM7
     fixed_cycles = interrupts * a.irq_cycles + a.dma_beats * a.dma_stall
     feather_instr = a.chain_tick + a.cs_isr + a.tx_isr * a.tx_runs_per_set
 

@@ -107,7 +107,7 @@ impl<M: rtic::Mutex<T = Samp>> Lock<'static, DmaSource, C, R> for RticLock<M> {
 #[rtic::app(device = stm32f4xx_hal::pac, peripherals = true)]
 mod app {
     use super::*;
-    use crate::chains::{Buffers, Chains};
+    use crate::chains::{Buffers, Chains, Reading};
     use crate::clock::{self, SampleTimer};
     use crate::radio::{self, Link, Port, RX_DROPPED, RX_ERRORS, RX_QUEUE, TX_RING};
     use core::mem::MaybeUninit;
@@ -120,6 +120,7 @@ mod app {
     use freedrop_shared::wire::Encoding;
     use heapless::spsc::{Consumer, Queue};
     use stm32f4xx_hal::gpio::{Edge, Input, Output, PC1, PC3, PinState, Speed};
+    use stm32f4xx_hal::pac;
     use stm32f4xx_hal::prelude::*;
 
     /// Sample sets per second at boot (the ground can change it: `Command::SetRate`).
@@ -143,6 +144,8 @@ mod app {
 
     /// Sample ticks so far: the poll loop runs `Packer::poll` once per tick.
     static TICKS: AtomicU32 = AtomicU32::new(0);
+    /// The rate the sampler runs at, for the sample timer (`deliver` → `sample`).
+    static WANT_HZ: AtomicU32 = AtomicU32::new(RATE_HZ.get());
 
     #[shared]
     struct Shared {
@@ -150,8 +153,10 @@ mod app {
         #[unsafe(link_section = ".ccmram.sampler")]
         #[allow(unsafe_code)]
         sampler: Samp,
-        /// the last release edge's time, for the next tick
+        /// the last release edge's time, for `deliver`
         release_at: Option<u64>,
+        /// the set the last tick took and its time, `sample` → `deliver`
+        handoff: Option<(u64, Reading)>,
     }
 
     #[local]
@@ -283,6 +288,7 @@ mod app {
             Shared {
                 sampler,
                 release_at: None,
+                handoff: None,
             },
             Local {
                 sample_timer,
@@ -315,32 +321,21 @@ mod app {
         crate::chains::on_adxl_done();
     }
 
-    /// The sample timer: start the chains, hand the last tick's set to the sampler.
-    #[task(
-        binds = TIM3,
-        priority = 2,
-        shared = [sampler, release_at],
-        local = [sample_timer, chains]
-    )]
+    /// The sample timer: start the chains and hand the last tick's set on to `deliver`.
+    /// Above the sampler's lock ceiling, so idle's sampler locks do not delay the sampling
+    /// moments (only the interrupts at this priority and above, each a few hundred ns, and
+    /// the global critical sections: the time read, the logger's frames).
+    #[task(binds = TIM3, priority = 3, shared = [handoff], local = [sample_timer, chains])]
     fn sample(mut cx: sample::Context) {
         cx.local.sample_timer.clear();
         let now = clock::now_us();
-        let Some((at, reading)) = cx.local.chains.tick(now) else {
-            return;
-        };
-        let release = cx.shared.release_at.lock(|r| r.take());
-        let rate = cx.shared.sampler.lock(|s| {
-            s.source_mut().load(&reading);
-            s.tick(at);
-            if let Some(t) = release {
-                s.release(t);
-            }
-            s.rate_hz()
-        });
-        TICKS.fetch_add(1, Ordering::Release);
+        if let Some(done) = cx.local.chains.tick(now) {
+            cx.shared.handoff.lock(|h| *h = Some(done));
+            rtic::pend(pac::Interrupt::SPI3);
+        }
         // An uplink SetRate changed the rate: reprogram the timer (the sampler rebases its
         // time at the next tick).
-        let want = rate.clamp(1, MAX_TIMER_HZ);
+        let want = WANT_HZ.load(Ordering::Relaxed);
         if want != cx.local.sample_timer.hz()
             && let Some(hz) = NonZeroU32::new(want)
         {
@@ -348,8 +343,29 @@ mod app {
         }
     }
 
-    /// The release input (breakwire or burn-bolt): the t = 0 marker, passed on at the next
-    /// tick (after that tick's set, which was sampled before the edge).
+    /// The set the last tick took, into the sampler (a spare vector, SPI3's, pended by
+    /// `sample`). A release edge goes in before the first set sampled after it, so its event
+    /// carries that set's index whatever order the interrupts ran in.
+    #[task(binds = SPI3, priority = 2, shared = [sampler, handoff, release_at])]
+    fn deliver(mut cx: deliver::Context) {
+        let Some((at, reading)) = cx.shared.handoff.lock(|h| h.take()) else {
+            return;
+        };
+        let release = cx.shared.release_at.lock(|r| r.take_if(|t| *t <= at));
+        let rate = cx.shared.sampler.lock(|s| {
+            if let Some(t) = release {
+                s.release(t);
+            }
+            s.source_mut().load(&reading);
+            s.tick(at);
+            s.rate_hz()
+        });
+        TICKS.fetch_add(1, Ordering::Release);
+        WANT_HZ.store(rate.clamp(1, MAX_TIMER_HZ), Ordering::Relaxed);
+    }
+
+    /// The release input (breakwire or burn-bolt): the t = 0 marker, its time passed on by
+    /// `deliver` before the first set sampled after it.
     #[task(
         binds = EXTI3,
         priority = 2,
