@@ -4,13 +4,13 @@
 //!
 //! # Why RTIC
 //!
-//! The core is two halves that share one thing, the [`Sampler`]: the sample-timer interrupt
-//! runs `Sampler::tick`, and the main loop runs the [`Packer`], which takes the sampler only
+//! The core is two halves that share one thing, the [`Sampler`]: an interrupt runs
+//! `Sampler::tick` once a set, and the main loop runs the [`Packer`], which takes the sampler only
 //! briefly — through the core's [`Lock`] trait — to copy a finished block or an event out, read
 //! the record for a replay, or carry out an uplink command. That is an RTIC shared resource
-//! and its `lock`: the sampler is a `#[shared]` resource of the sample task (TIM3) and of the
-//! poll loop (`idle`), and idle's lock raises BASEPRI to the resource's ceiling (the sample
-//! task's priority) for the closure only — not a global critical section, so the interrupts
+//! and its `lock`: the sampler is a `#[shared]` resource of the `deliver` task and of the
+//! poll loop (`idle`), and idle's lock raises BASEPRI to the resource's ceiling (`deliver`'s
+//! priority) for the closure only — not a global critical section, so the interrupts
 //! above the ceiling are not held off by it, and neither task can reach the sampler without
 //! the lock (the compiler checks it). (The only global critical sections left are a few
 //! instructions each: the read of the 64-bit time (`clock::now_us`) and the logger's
@@ -23,10 +23,11 @@
 //! | task | binds | priority | does |
 //! | --- | --- | --- | --- |
 //! | `timebase` | TIM5 | 4 | counts TIM5's half periods (the 64-bit µs time) |
+//! | `sample` | TIM3 | 3 | starts the sensors' DMA chains, hands the last tick's set to `deliver`; reprograms TIM3 on a rate change |
 //! | `radio_rx` | USART6 | 3 | a received byte into the uplink queue |
 //! | `accel_done` | DMA1_STREAM3 | 3 | the ADXL375's transfer is in: its CS high |
-//! | `sample` | TIM3 | 2 | starts the sensors' DMA chains, hands the last tick's set to `Sampler::tick`; reprograms TIM3 on a rate change |
-//! | `release` | EXTI3 | 2 | release input's rising edge: its time, for the next tick to pass to `Sampler::release` |
+//! | `deliver` | SPI3 (a spare vector, pended by `sample`) | 2 | the set into `Sampler::tick`, a release edge into `Sampler::release` |
+//! | `release` | EXTI3 | 2 | release input's rising edge: its time, for `deliver` |
 //! | `radio_tx` | DMA2_STREAM7 | 1 | the next run of the downlink ring out by DMA |
 //! | `idle` | — | 0 | uplink bytes → `Packer::receive`; `Packer::poll` after every tick; `wfi` when nothing is left |
 //!
@@ -34,11 +35,12 @@
 //!
 //! The tick starts both sensors' transfers (`chains.rs`: the AD7689's ten conversions paced
 //! by TIM1 and DMA2, the ADXL375's 7-byte read by DMA1) and returns; the next tick takes the
-//! finished set and hands it to `Sampler::tick` with the *previous* tick's time, the time its
-//! conversions started. So the record holds every set at the time it was sampled, and a set
-//! reaches the sampler one sample period (100 µs at 10,000 sets/s) after it was taken. A
-//! release edge is passed on at the tick after it, after that tick's set, so its event
-//! carries the index of the first set sampled after the edge — as when the tick read the
+//! finished set and `deliver` hands it to `Sampler::tick` with the *previous* tick's time, the
+//! time its conversions started. So the record holds every set at the time it was sampled,
+//! and a set reaches the sampler one sample period (100 µs at 10,000 sets/s) after it was
+//! taken. The tick runs above the sampler's lock ceiling, so the packer's locks do not delay
+//! the sampling moments. A release edge goes to `Sampler::release` just before the first set
+//! sampled after it, so its event carries that set's index — as when the tick read the
 //! sensors itself. The first set of an arming can have been sampled up to a period before
 //! the Armed command (its time says so).
 //!

@@ -1,5 +1,5 @@
 //! The sample source the sampler reads in the tick: the set the DMA chains read, handed over by
-//! the sample task before `Sampler::tick` (`chains.rs`). Reading it is a copy; housekeeping
+//! `deliver` before `Sampler::tick` (`chains.rs`, `main.rs`). Reading it is a copy; housekeeping
 //! is the AD7689's IN6/IN7 counts of the latest set, converted only when asked (once a
 //! second), so it never needs the bus.
 use crate::chains::Reading;
