@@ -55,10 +55,13 @@ pub fn init(rcc: &pac::rcc::RegisterBlock, flash: &pac::flash::RegisterBlock) ->
     } else {
         plan::PLL_HSI
     };
-    // PLLCFGR: M 5:0, N 14:6, P 17:16 ((P / 2) − 1), SRC 22 (1 = HSE), Q 27:24
+    // PLLCFGR: M 5:0, N 14:6, P 17:16 ((P / 2) − 1), SRC 22 (1 = HSE), Q 27:24; the
+    // reserved bits (bit 29 resets to 1) kept
+    let fields = 0x3F | (0x1FF << 6) | (0b11 << 16) | (1 << 22) | (0xF << 24);
+    let keep = rd!(rcc.pllcfgr()) & !fields;
     wr!(
         rcc.pllcfgr(),
-        m | (n << 6) | ((p / 2 - 1) << 16) | (u32::from(crystal) << 22) | (q << 24)
+        keep | m | (n << 6) | ((p / 2 - 1) << 16) | (u32::from(crystal) << 22) | (q << 24)
     );
     // bus prescalers before the switch: HPRE ÷ 1, PPRE1 ÷ 4 (0b101, bits 12:10), PPRE2 ÷ 2
     // (0b100, bits 15:13)
