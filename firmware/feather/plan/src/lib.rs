@@ -9,9 +9,10 @@
 //!
 //! Sources: STM32F405 reference manual RM0090 Rev. 19 (clock tree, timers, SPI, USART, DMA
 //! request mapping Tables 42/43), ADXL375 data sheet Rev. B (SPI ≤ 5 MHz, CS deassert ≥ 150 ns
-//! between transactions), AD7689 data sheet Rev. D as `firmware/feather/src/spi.rs` and the
-//! core's driver use it (CS mode, read after conversion: t_CONV ≤ 2.2 µs, t_CYC ≥ 4 µs,
-//! SCK ≤ 40 MHz; t_ACQ ≥ 1.8 µs — the last not re-checked against the sheet here).
+//! between transactions), AD7682/AD7689 data sheet Rev. D (read after conversion, CPOL =
+//! CPHA = 0, CFG on the first 14 SCK rising edges, digital pins quiet ≈ 20 ns before and
+//! 10 ns after CNV rises; t_CONV ≤ 2.2 µs, t_CYC ≥ 4 µs, t_ACQ ≥ 1.8 µs, SCK ≤ 40 MHz as
+//! `firmware/feather/src/spi.rs` and the core's driver take them from its timing table).
 #![no_std]
 #![deny(
     clippy::unwrap_used,
@@ -131,7 +132,8 @@ const _: () = assert!(tim1_ns(ADC_PERIOD_TICKS) >= 4_000);
 const _: () = assert!(tim1_ns(ADC_PERIOD_TICKS - ADC_CNV_HIGH_AT + ADC_CNV_LOW_AT) >= 2_200 + 500);
 // t_EN (CNV low to SDO valid, ns-scale): the first SCK edge ≥ 50 ns after CNV falls
 const _: () = assert!(tim1_ns(ADC_WRITE_AT - ADC_CNV_LOW_AT) >= 50);
-// the 16 bits are in before CNV rises, with ≥ 0.5 µs for the DMA's latency on DR
+// the 16 bits are in before CNV rises, with ≥ 0.5 µs for the DMA's latency on DR (and SCK
+// quiet ≥ 20 ns before the rise; the next SCK edge comes ≥ 2.7 µs after it)
 const _: () = assert!(tim1_ns(ADC_CNV_HIGH_AT - ADC_WRITE_AT - ADC_WORD_TICKS) >= 500);
 // t_ACQ ≥ 1.8 µs: from the end of the conversion (≤ 2.2 µs after CNV rises) to the next rise
 const _: () = assert!(tim1_ns(ADC_PERIOD_TICKS) >= 2_200 + 1_800);
