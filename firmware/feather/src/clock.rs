@@ -39,8 +39,20 @@ fn wait(mut ready: impl FnMut() -> bool) -> bool {
 
 /// 168 MHz from the crystal (or the HSI if it does not start), AHB ÷ 1, APB1 ÷ 4 (42 MHz),
 /// APB2 ÷ 2 (84 MHz), flash 5 wait states with prefetch and both ART caches; the clocks of
-/// the peripherals the board uses enabled.
+/// the peripherals the board uses enabled (whatever the clock source came to).
 pub fn init(rcc: &pac::rcc::RegisterBlock, flash: &pac::flash::RegisterBlock) -> Source {
+    let source = system_clock(rcc, flash);
+    // the peripherals' clocks: GPIOA–C (AHB1ENR 0–2), DMA1 (21), DMA2 (22); TIM3 (APB1ENR 1),
+    // TIM5 (3), SPI2 (14); TIM1 (APB2ENR 0), USART6 (5), SPI1 (12), SYSCFG (14)
+    set!(rcc.ahb1enr(), 0b111 | (1 << 21) | (1 << 22));
+    set!(rcc.apb1enr(), (1 << 1) | (1 << 3) | (1 << 14));
+    set!(rcc.apb2enr(), 1 | (1 << 5) | (1 << 12) | (1 << 14));
+    // (a read after the enables, before the first access: the bus clock needs two cycles)
+    let _ = rd!(rcc.apb2enr());
+    source
+}
+
+fn system_clock(rcc: &pac::rcc::RegisterBlock, flash: &pac::flash::RegisterBlock) -> Source {
     // flash first: 5 wait states (RM0090 Table 10, 150–168 MHz at 2.7–3.6 V), prefetch,
     // instruction and data caches (the ART accelerator)
     wr!(
@@ -50,6 +62,9 @@ pub fn init(rcc: &pac::rcc::RegisterBlock, flash: &pac::flash::RegisterBlock) ->
     // HSE on (CR.HSEON, bit 16; HSERDY bit 17)
     set!(rcc.cr(), 1 << 16);
     let crystal = wait(|| rd!(rcc.cr()) & (1 << 17) != 0);
+    if !crystal {
+        clr!(rcc.cr(), 1 << 16);
+    }
     let (m, n, p, q) = if crystal {
         plan::PLL_HSE
     } else {
@@ -76,16 +91,6 @@ pub fn init(rcc: &pac::rcc::RegisterBlock, flash: &pac::flash::RegisterBlock) ->
     if !wait(|| (rd!(rcc.cfgr()) >> 2) & 0b11 == 0b10) {
         return Source::HsiOnly;
     }
-    if !crystal {
-        clr!(rcc.cr(), 1 << 16);
-    }
-    // the peripherals' clocks: GPIOA–C (AHB1ENR 0–2), DMA1 (21), DMA2 (22); TIM3 (APB1ENR 1),
-    // TIM5 (3), SPI2 (14); TIM1 (APB2ENR 0), USART6 (5), SPI1 (12), SYSCFG (14)
-    set!(rcc.ahb1enr(), 0b111 | (1 << 21) | (1 << 22));
-    set!(rcc.apb1enr(), (1 << 1) | (1 << 3) | (1 << 14));
-    set!(rcc.apb2enr(), 1 | (1 << 5) | (1 << 12) | (1 << 14));
-    // (a read after the enables, before the first access: RM0090 6.3.x's two-cycle delay)
-    let _ = rd!(rcc.apb2enr());
     if crystal {
         Source::Crystal
     } else {

@@ -91,7 +91,11 @@ use source::DmaSource;
 /// Channels of the nine-channel layout.
 const C: usize = 9;
 /// Sets in the RAM record: 0.512 s at 10,000 sets/s (92 KiB of SRAM).
+#[cfg(not(feature = "netduinoplus2"))]
 const R: usize = 5120;
+/// (QEMU's netduinoplus2 has no CCM: everything shares the 128 KB of SRAM.)
+#[cfg(feature = "netduinoplus2")]
+const R: usize = 1024;
 
 /// The interrupt half of the core.
 type Samp = Sampler<'static, DmaSource, C, R>;

@@ -132,7 +132,31 @@ pub fn init(usart: &pac::USART6) {
     wr!(usart.cr1(), (1 << 13) | (1 << 5) | (1 << 3) | (1 << 2));
 }
 
+/// The `netduinoplus2` probe: QEMU models no DMA, so the interrupt the kick pends writes the
+/// ring to the USART itself (QEMU's USART takes a byte at once).
+#[cfg(feature = "netduinoplus2")]
+pub fn on_tx_interrupt() {
+    // SAFETY: USART6's registers; only this interrupt writes DR.
+    let u = unsafe { &*pac::USART6::ptr() };
+    let mut tail = RING.tail.load(Ordering::Relaxed);
+    let head = RING.head.load(Ordering::Acquire);
+    for _ in 0..TX_RING {
+        if tail == head || rd!(u.sr()) & (1 << 7) == 0 {
+            break;
+        }
+        // SAFETY: slot `tail` is in [tail, head): written, not yet sent.
+        let b = unsafe { RING.buf.get().cast::<u8>().add(tail).read_volatile() };
+        wr!(u.dr(), u32::from(b));
+        tail = Idx::next(tail);
+    }
+    RING.tail.store(tail, Ordering::Release);
+    if tail != head {
+        rtic::pend(Interrupt::DMA2_STREAM7);
+    }
+}
+
 /// DMA2 stream 7's interrupt (a run sent, or a kick): move the tail on, start the next run.
+#[cfg(not(feature = "netduinoplus2"))]
 pub fn on_tx_interrupt() {
     let d = hw::dma2();
     let st = d.st(S_TX);
