@@ -74,6 +74,7 @@ pub mod sxcr {
     pub const MSIZE_16: u32 = 0b01 << 13;
     pub const MSIZE_32: u32 = 0b10 << 13;
     /// Priority: low, medium, high, very high.
+    #[cfg_attr(feature = "netduinoplus2", allow(dead_code))]
     pub const PL_LOW: u32 = 0b00 << 16;
     pub const PL_HIGH: u32 = 0b10 << 16;
     pub const PL_VERY_HIGH: u32 = 0b11 << 16;

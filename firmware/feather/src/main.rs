@@ -45,7 +45,7 @@
 //! the Armed command (its time says so).
 //!
 //! Memory: the record and everything DMA touches in SRAM; the packer and the sampler
-//! (CPU only) and the stack in the 64 KB CCM (`memory.x`), where a stack overflow faults
+//! (CPU only) and the stack in the 64 KB CCM (`link/feather.x`), where a stack overflow faults
 //! instead of overwriting them.
 //!
 //! Time: TIM5 (32-bit) free-runs at 1 MHz, extended to 64 bits by a half-period counter
@@ -148,7 +148,7 @@ mod app {
     /// Status line every this many µs.
     const STATUS_EVERY_US: u64 = 10_000_000;
 
-    /// Sample ticks so far: the poll loop runs `Packer::poll` once per tick.
+    /// Sample-timer ticks so far: the poll loop runs `Packer::poll` once per tick.
     static TICKS: AtomicU32 = AtomicU32::new(0);
     /// The rate the sampler runs at, for the sample timer (`deliver` → `sample`).
     static WANT_HZ: AtomicU32 = AtomicU32::new(RATE_HZ.get());
@@ -335,6 +335,9 @@ mod app {
     fn sample(mut cx: sample::Context) {
         cx.local.sample_timer.clear();
         let now = clock::now_us();
+        // every tick wakes the poll loop, delivered or not (chains that stall must not silence
+        // the telemetry: the faults and the Descriptions still go out)
+        TICKS.fetch_add(1, Ordering::Release);
         if let Some(done) = cx.local.chains.tick(now) {
             cx.shared.handoff.lock(|h| *h = Some(done));
             rtic::pend(pac::Interrupt::SPI3);
@@ -366,7 +369,6 @@ mod app {
             s.tick(at);
             s.rate_hz()
         });
-        TICKS.fetch_add(1, Ordering::Release);
         WANT_HZ.store(rate.clamp(1, MAX_TIMER_HZ), Ordering::Relaxed);
     }
 

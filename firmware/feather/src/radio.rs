@@ -14,7 +14,9 @@
 //!   sampler's.
 #![allow(unsafe_code)]
 
-use crate::hw::{self, rd, set, sxcr, wr};
+#[cfg(not(feature = "netduinoplus2"))]
+use crate::hw::{self, set, sxcr};
+use crate::hw::{rd, wr};
 use core::cell::UnsafeCell;
 use core::convert::Infallible;
 use core::sync::atomic::{AtomicU32, AtomicUsize, Ordering};
@@ -40,6 +42,7 @@ pub static RX_ERRORS: AtomicU32 = AtomicU32::new(0);
 pub static RX_DROPPED: AtomicU32 = AtomicU32::new(0);
 
 /// DMA2 stream of USART6 TX (channel 5).
+#[cfg(not(feature = "netduinoplus2"))]
 const S_TX: usize = 7;
 
 type Idx = RingIdx<TX_RING>;
@@ -50,6 +53,7 @@ struct Ring {
     head: AtomicUsize,
     tail: AtomicUsize,
     /// bytes of the run the DMA is sending (0: idle)
+    #[cfg_attr(feature = "netduinoplus2", allow(dead_code))]
     run: AtomicUsize,
 }
 
