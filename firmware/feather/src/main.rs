@@ -360,7 +360,10 @@ mod app {
         let Some((at, reading)) = cx.shared.handoff.lock(|h| h.take()) else {
             return;
         };
-        let release = cx.shared.release_at.lock(|r| r.take_if(|t| *t <= at));
+        let release = cx
+            .shared
+            .release_at
+            .lock(|r| freedrop_feather_plan::release_due(r, at));
         let rate = cx.shared.sampler.lock(|s| {
             if let Some(t) = release {
                 s.release(t);
@@ -389,6 +392,8 @@ mod app {
             .is_none_or(|t| now.saturating_sub(t) >= RELEASE_HOLDOFF_US)
         {
             *cx.local.last = Some(now);
+            // (one pending at most: the hold-off keeps edges a second apart, far more than the
+            // two ticks an edge can wait for its set)
             cx.shared.release_at.lock(|r| *r = Some(now));
         }
     }

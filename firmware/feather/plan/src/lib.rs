@@ -213,6 +213,13 @@ pub enum Step {
     Stalled,
 }
 
+/// The release edge to pass to `Sampler::release` just before the set sampled at `at` goes to
+/// `Sampler::tick`: one at or before `at` (taken), so that its event carries the index of the
+/// first set sampled after it; a later one stays pending for a later set.
+pub fn release_due(pending: &mut Option<u64>, at: u64) -> Option<u64> {
+    pending.take_if(|t| *t <= at)
+}
+
 /// Busy ticks in a row after which the chains count as stalled.
 pub const STALL_TICKS: u32 = 4;
 
