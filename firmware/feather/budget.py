@@ -21,10 +21,11 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--rice", nargs=2, type=float, default=[637, 3944], metavar=("TICK", "MAIN"))
     ap.add_argument("--raw", nargs=2, type=float, default=[637, 2486], metavar=("TICK", "MAIN"))
-    ap.add_argument("--chain-tick", type=float, default=350,
+    ap.add_argument("--chain-tick", type=float, default=320,
                     help="instructions the Feather adds per set for the DMA chains: TIM3 (decode, re-arm, start, "
-                         "hand-over; about 250 of its 519) and SPI3 (`deliver` around Sampler::tick; about 100 of 143): "
-                         "estimated from the disassembly, not measured")
+                         "hand-over) 217 and SPI3 (`deliver` around Sampler::tick) 92, counted under QEMU's "
+                         "netduinoplus2 (the probe build, single-stepped), plus about 10 for the board's "
+                         "completion check, which the probe skips")
     ap.add_argument("--cs-isr", type=float, default=28,
                     help="instructions of DMA1_STREAM3 (ADXL375 CS high), once a set (disassembly: 28)")
     ap.add_argument("--tx-isr", type=float, default=104,

@@ -275,7 +275,15 @@ impl Chains {
         );
     }
 
+    /// Both chains have finished. (The `netduinoplus2` probe: QEMU models neither DMA nor
+    /// TIM1, so its chains count as done at once and read zeros.)
+    #[cfg(feature = "netduinoplus2")]
+    fn done(&self) -> bool {
+        true
+    }
+
     /// Both chains have finished.
+    #[cfg(not(feature = "netduinoplus2"))]
     fn done(&self) -> bool {
         let tim1_stopped = {
             // SAFETY: a read of TIM1 CR1 (TIM1 is this module's).
