@@ -84,39 +84,7 @@ pub mod sxcr {
     }
 }
 
-/// A stream's flags (FEIF, DMEIF, TEIF, HTIF, TCIF) in LISR/HISR and LIFCR/HIFCR: streams 0/4
-/// at bit 0, 1/5 at 6, 2/6 at 16, 3/7 at 22.
-pub const fn stream_flags(stream: usize) -> u32 {
-    let shift = match stream & 3 {
-        0 => 0,
-        1 => 6,
-        2 => 16,
-        _ => 22,
-    };
-    0b11_1101 << shift
-}
-
-/// A stream's transfer-complete flag (TCIF) in LISR/HISR.
-pub const fn stream_tcif(stream: usize) -> u32 {
-    let shift = match stream & 3 {
-        0 => 0,
-        1 => 6,
-        2 => 16,
-        _ => 22,
-    };
-    1 << (shift + 5)
-}
-
-/// A stream's error flags (TEIF, DMEIF; FEIF is only set in FIFO mode) in LISR/HISR.
-pub const fn stream_errors(stream: usize) -> u32 {
-    let shift = match stream & 3 {
-        0 => 0,
-        1 => 6,
-        2 => 16,
-        _ => 22,
-    };
-    0b1100 << shift
-}
+pub use freedrop_feather_plan::{stream_errors, stream_flags, stream_tcif};
 
 /// Program a stream (disabled) for a transfer: configuration `cr` (without EN), peripheral
 /// and memory addresses, item count; its flags cleared. Streams 0–3 use LIFCR, 4–7 HIFCR.

@@ -313,6 +313,35 @@ pub const fn usart_baud(pclk: u32, brr: u32) -> u32 {
 }
 
 // ---------------------------------------------------------------------------------------------
+// DMA interrupt status / flag-clear register layout (RM0090 Rev. 19, DMA_LISR/HISR, LIFCR/HIFCR)
+
+/// Bit offset of a stream's flag group in LISR/HISR: streams 0/4 at bit 0, 1/5 at 6, 2/6 at 16,
+/// 3/7 at 22 (each group FEIF 0, DMEIF 2, TEIF 3, HTIF 4, TCIF 5).
+const fn stream_shift(stream: usize) -> u32 {
+    match stream & 3 {
+        0 => 0,
+        1 => 6,
+        2 => 16,
+        _ => 22,
+    }
+}
+
+/// All of a stream's flags (FEIF, DMEIF, TEIF, HTIF, TCIF), for LIFCR/HIFCR.
+pub const fn stream_flags(stream: usize) -> u32 {
+    0b11_1101 << stream_shift(stream)
+}
+
+/// A stream's transfer-complete flag (TCIF).
+pub const fn stream_tcif(stream: usize) -> u32 {
+    1 << (stream_shift(stream) + 5)
+}
+
+/// A stream's error flags (TEIF, DMEIF; FEIF is only meaningful in FIFO mode).
+pub const fn stream_errors(stream: usize) -> u32 {
+    0b1100 << stream_shift(stream)
+}
+
+// ---------------------------------------------------------------------------------------------
 // The downlink's DMA ring
 
 /// A byte ring of `N` slots (a power of two) as indices only: the idle loop writes at `head`,
@@ -451,6 +480,30 @@ mod tests {
         assert_eq!(usart_baud(PCLK2_HZ, brr), 923_076);
         // USART3 on APB1 would give 42e6 / 46 = 913,043 (−0.9 %)
         assert_eq!(usart_baud(PCLK1_HZ, usart_brr(PCLK1_HZ, 921_600)), 913_043);
+    }
+
+    #[test]
+    fn dma_flag_layout() {
+        // TCIF0 bit 5, TCIF1 11, TCIF2 21, TCIF3 27; the high streams alike in HISR
+        let tc: [u32; 8] = core::array::from_fn(stream_tcif);
+        assert_eq!(
+            tc,
+            [
+                1 << 5,
+                1 << 11,
+                1 << 21,
+                1 << 27,
+                1 << 5,
+                1 << 11,
+                1 << 21,
+                1 << 27
+            ]
+        );
+        // TEIF3 bit 25, DMEIF3 24
+        assert_eq!(stream_errors(3), (1 << 25) | (1 << 24));
+        // stream 6's group: bits 16, 18–21 (bit 17 reserved)
+        assert_eq!(stream_flags(6), 0x003D_0000);
+        assert_eq!(stream_flags(0) & stream_flags(1), 0);
     }
 
     #[test]
