@@ -394,8 +394,12 @@ impl Chains {
         clr!(d.st(S_ADXL_RX).cr(), sxcr::EN);
         wr!(gpiob().bsrr(), 1 << CS_PIN);
         ADXL_BUSY.store(false, Ordering::Release);
-        // SAFETY: SPI1's registers (this module's): drop a word left in DR
-        let _ = rd!(unsafe { &*pac::SPI1::ptr() }.dr());
+        // drop a word left in DR and clear an overrun (OVR: a read of DR, then of SR)
+        // SAFETY: SPI1's and SPI2's registers (this module's since `new`).
+        for spi in unsafe { [&*pac::SPI1::ptr(), &*pac::SPI2::ptr()] } {
+            let _ = rd!(spi.dr());
+            let _ = rd!(spi.sr());
+        }
         self.arm_adc();
         self.arm_adxl_streams();
         self.stalled = Some(if adc_stuck {
