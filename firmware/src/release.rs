@@ -7,14 +7,19 @@
 //! reaction while the store pitches about it) takes its place: the specific force steps, by
 //! about 6 g on run 204 and 2.2 g on run 206 (its magnitude hardly changes on 206 — 1.00 to
 //! 1.16 g — so the rule tests the vector, not the magnitude). The detector learns the rest
-//! vector and its noise while the store is still, and marks the release at the first set of a
-//! run of sets that stay away from it; the event carries that set's index (less the part's
-//! mean hold delay), not the index at which the run was confirmed.
+//! vector and its noise while the store is still ([`ReleaseDetector::update`]), confirms a
+//! run of readings that stay away from it, and marks the release at the run's first set
+//! ([`ReleaseDetector::mark`]): for a held part (the ADXL375 read faster than its 3,200 Hz)
+//! refined by the triad read every set — the nose triad, whose step at the release is the
+//! pivot's angular acceleration carried to it — else less the part's mean hold. The event
+//! carries that index, not the index at which the run was confirmed.
 //!
-//! Work per set: three conversions, about twenty floating-point multiply-adds, two
-//! comparisons, no loop, no division after the reference has settled; nothing once the release
-//! is marked or when the layout has no cg triad. `f32` throughout, `micromath` for the
-//! rounding of durations into sets (at arming).
+//! Work per set: a flag test once marked (or with no cg triad); a compare of three counts for
+//! a held reading repeated; else three conversions, about twenty floating-point multiply-adds,
+//! no loop, no division once the reference has settled (under QEMU, run 204 never at rest, the
+//! worst case: +56 instructions per set at 10,000 sets/s, +80 at 2,000). The mark reads 64
+//! recorded sets back, once per arming. `f32` throughout, `micromath` for the rounding of
+//! durations into sets (at arming) and the rest noise's square root (diagnostics).
 use crate::layout::{Layout, table_group_rate};
 use crate::record::Record;
 use freedrop_shared::wire::{Axis, EventKind, ReleaseSource, SensorKind};
