@@ -10,8 +10,9 @@
 //! vector and its noise while the store is still ([`ReleaseDetector::update`]), confirms a
 //! run of readings that stay away from it, and marks the release at the run's first set
 //! ([`ReleaseDetector::mark`]): for a held part (the ADXL375 read faster than its 3,200 Hz)
-//! refined by the triad read every set — the nose triad, whose step at the release is the
-//! pivot's angular acceleration carried to it — else less the part's mean hold. The event
+//! refined by the triad read every set — the nose triad, whose step at the release adds to
+//! the cg's the store's angular acceleration about the pivot carried to it (Eq. 20) — else
+//! less the part's mean hold. The event
 //! carries that index, not the index at which the run was confirmed.
 //!
 //! Work per set: a flag test once marked (or with no cg triad); a compare of three counts for
