@@ -22,6 +22,15 @@ fn bounded_command_line_values() {
             // item 12
             ("run --run 204 --burst NaN", 2, "from 0 to 10"),
             ("run --run 204 --burst=-1", 2, "from 0 to 10"),
+            // the hold before the release (issue #17)
+            ("run --run 204 --hold NaN", 2, "between 0 and 10 s"),
+            ("run --run 204 --hold=-1", 2, "between 0 and 10 s"),
+            ("run --run 204 --hold 11", 2, "between 0 and 10 s"),
+            (
+                "run --run 204 --release-input sometimes",
+                2,
+                "invalid value",
+            ),
             // item 15: at least 20 samples over the drop
             (
                 "run --run 204 --rate 1",
