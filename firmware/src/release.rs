@@ -530,6 +530,31 @@ mod tests {
     }
 
     #[test]
+    fn vibration_at_rest_raises_the_threshold_instead_of_firing() {
+        // the tunnel's buffet: a sinusoid on one axis, 2 g at 120 Hz (rms 1.4 g, peak 2 g:
+        // below 4 × the rms), then 0.3 g with run 206's step — found at its first set
+        let l = standard_9([0.96, 0.0, 0.0]);
+        for (amp, release) in [(2.0, None), (0.3, Some(6_000usize))] {
+            let s = sets(&l, 20_000, 0.16, 1, 21, |i| {
+                let base = if release.is_some_and(|r| i >= r) {
+                    STEP_206
+                } else {
+                    REST
+                };
+                let w = amp * (std::f64::consts::TAU * 120.0 * i as f64 / 2_000.0).sin();
+                [base[0], base[1], base[2] + w]
+            });
+            let mut d = ReleaseDetector::new(&l);
+            d.arm(2_000);
+            assert_eq!(
+                first_mark(&mut d, &s).map(|m| m.0 as usize),
+                release,
+                "{amp} g"
+            );
+        }
+    }
+
+    #[test]
     fn a_short_shock_is_not_a_release() {
         let l = standard_9([0.96, 0.0, 0.0]);
         // 0.3 ms of 20 g (three sets at 10,000 sets/s): shorter than CONFIRM_S
