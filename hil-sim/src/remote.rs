@@ -20,11 +20,9 @@ pub struct RemoteSpec {
     pub setup: Setup,
     /// The sets to feed, by index.
     pub counts: Vec<[i16; 9]>,
-    /// Indices of the sets at which the release input has an edge (none: not connected; more
-    /// than one: it bounces), in order.
-    pub release_at: Vec<u32>,
-    /// When the burn bolt fires (its arc garbles the link), s from the first set.
-    pub release_s: f64,
+    /// Index of the set at which the release input opens (and the burn bolt's arc garbles
+    /// the link); [`drive_with`] for an input that bounces or is not connected.
+    pub release_at: Option<u32>,
     /// The link model applied to the telemetry as it arrives.
     pub link: LinkSpec,
     /// After the run, ask for replays of every gap ([`crate::replay`]: up to 40 rounds).
@@ -199,8 +197,29 @@ impl Link {
 pub fn drive<H, R, W>(
     hil: H,
     tel_rx: R,
+    tel_tx: W,
+    spec: &RemoteSpec,
+    progress: impl FnMut(u64, u64),
+) -> Result<RemoteOutput, RemoteError>
+where
+    H: Read + Write,
+    R: Read + Send + 'static,
+    W: Write,
+{
+    let edges: Vec<u32> = spec.release_at.into_iter().collect();
+    drive_with(hil, tel_rx, tel_tx, spec, &edges, spec.release_at, progress)
+}
+
+/// [`drive`] with the release input's edges at the sets `edges` (in order; none: not
+/// connected; more than one: it bounces) instead of `spec.release_at`, and the burn bolt's
+/// arc at set `burst_at`.
+pub fn drive_with<H, R, W>(
+    hil: H,
+    tel_rx: R,
     mut tel_tx: W,
     spec: &RemoteSpec,
+    edges: &[u32],
+    burst_at: Option<u32>,
     mut progress: impl FnMut(u64, u64),
 ) -> Result<RemoteOutput, RemoteError>
 where
@@ -246,7 +265,10 @@ where
         armed_us: None,
         clock_s: 0.0,
     };
-    link.channel.release(spec.release_s);
+    if let Some(at) = burst_at {
+        link.channel
+            .release(f64::from(at) / f64::from(spec.setup.rate_hz.max(1)));
+    }
     // The target may have booted before we listened: the setup goes now and again on Hello.
     port.send(&ToTarget::Setup(spec.setup))?;
     let mut stop_sent = false;
@@ -297,8 +319,8 @@ where
                 while k < end {
                     let mut n = (end - k).min(MAX_BATCH as u32);
                     // a batch carries one edge of the release input: end it before a second
-                    let mut edges = spec.release_at.iter().filter(|&&r| r >= k && r < k + n);
-                    if let (Some(_), Some(&second)) = (edges.next(), edges.next()) {
+                    let mut here = edges.iter().filter(|&&r| r >= k && r < k + n);
+                    if let (Some(_), Some(&second)) = (here.next(), here.next()) {
                         n = second - k;
                     }
                     for (dst, set) in sets
@@ -318,8 +340,7 @@ where
                         port: "HIL",
                         source: std::io::Error::other(e.to_string()),
                     })?;
-                    let release = spec
-                        .release_at
+                    let release = edges
                         .iter()
                         .find(|&&r| r >= k && r < k + n)
                         .map(|r| (r - k) as u16);

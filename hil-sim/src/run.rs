@@ -358,7 +358,7 @@ pub fn run_remote_with(
     defmt_log: &std::path::Path,
     mut progress: impl FnMut(u64, u64),
 ) -> Result<RunOutput, RunError> {
-    use crate::remote::{Qemu, RemoteSpec, drive};
+    use crate::remote::{Qemu, RemoteSpec, drive_with};
     use freedrop_shared::hil::Setup;
     let layout = layout_for(case);
     let (kind, nose_ft) = crate::budget::layout_kind(case);
@@ -376,8 +376,7 @@ pub fn run_remote_with(
             arm: true,
         },
         counts: sampled.counts.clone(),
-        release_at: edges.clone(),
-        release_s: f64::from(hold) / cfg.rate_hz,
+        release_at: Some(hold),
         link: cfg.link.clone(),
         replay: cfg.replay,
         timeout_s: 30.0,
@@ -393,7 +392,7 @@ pub fn run_remote_with(
             let rx = q.telemetry.try_clone().map_err(io)?;
             let tx = q.telemetry.try_clone().map_err(io)?;
             let hil = q.hil.try_clone().map_err(io)?;
-            let out = drive(hil, rx, tx, &spec, &mut progress)?;
+            let out = drive_with(hil, rx, tx, &spec, &edges, Some(hold), &mut progress)?;
             q.wait(std::time::Duration::from_secs(30))?;
             out
         }
@@ -417,7 +416,7 @@ pub fn run_remote_with(
                 port: telemetry.clone(),
                 source,
             })?;
-            drive(h, rx, t, &spec, &mut progress)?
+            drive_with(h, rx, t, &spec, &edges, Some(hold), &mut progress)?
         }
     };
     let last = out.reports.last().copied().unwrap_or_default();
