@@ -863,6 +863,13 @@ impl Assembly {
         self.releases.get(&epoch)?.iter().flatten().next().copied()
     }
 
+    /// The smallest sample of the epoch's Releases from the release input and of those from
+    /// the accelerometer rule, when it has both (the terminal compares them).
+    pub fn release_samples_by_source(&self, epoch: u32) -> Option<(u64, u64)> {
+        let r = self.releases.get(&epoch)?;
+        Some((r.first()?.as_ref()?.1, r.get(1)?.as_ref()?.1))
+    }
+
     /// The first release event of an epoch received, of the source S11 uses, if any.
     pub fn release(&self, epoch: u32) -> Option<&EventRecord> {
         self.events.get(self.release_of(epoch)?.0)

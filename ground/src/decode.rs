@@ -1106,6 +1106,17 @@ pub fn summary(source: &str, dir: &Path, d: &Deframer, asm: &Assembly) -> String
                 l.events_unlogged
             ));
         }
+        if let Some((input, accel)) = asm.release_samples_by_source(seg.epoch) {
+            let r0 = f64::from(seg.description.sample_rate_hz.max(1));
+            let ms = (input as f64 - accel as f64) / r0 * 1e3;
+            if ms.abs() > 1.0 {
+                text.push_str(&format!(
+                    "segment {}: the release input's Release (sample {input}) and the accelerometers' (sample {accel}) are {:.1} ms apart: TIME counts from the input's (a chattering or mis-wired input would show so)\n",
+                    i + 1,
+                    ms.abs()
+                ));
+            }
+        }
         if let Some(e) = asm.release(seg.epoch)
             && matches!(
                 e.kind,

@@ -911,3 +911,62 @@ fn write_fuzz_seeds() {
     late.extend(frame(seq, Body::Description(description(1000, None))));
     std::fs::write(dir.join("v2-late-description.bin"), &late).unwrap();
 }
+
+#[test]
+fn the_terminal_names_the_fallback_release_and_a_disagreement_and_lost_events() {
+    use freedrop_shared::wire::{EventLoss, ReleaseSource};
+    let dir = std::path::Path::new(".");
+    // the input's Release at 30, the accelerometers' at 20 (10 ms apart at 1,000 sets/s), and
+    // a Disarmed that counts 3 events lost and 1 not logged
+    let (mut s, seq) = stream(60, 30, false);
+    s.extend(event(
+        seq,
+        20,
+        EventKind::Release {
+            source: ReleaseSource::Accelerometers,
+        },
+        false,
+    ));
+    let lost = Some(EventLoss {
+        events_lost: 3,
+        events_unlogged: 1,
+    });
+    s.extend(event(seq + 1, 60, EventKind::Disarmed { lost }, false));
+    let (d, a) = decode_bytes(&s);
+    let text = freedrop_ground::decode::summary("cap.bin", dir, &d, &a);
+    assert!(
+        text.contains("segment 1: the firmware lost 3 event(s) of the arming (never sent) and could not keep 1 for replays"),
+        "{text}"
+    );
+    assert!(
+        text.contains("(sample 30) and the accelerometers' (sample 20) are 10.0 ms apart: TIME counts from the input's"),
+        "{text}"
+    );
+    assert_eq!(a.release_sample(a.segments[0].epoch), Some(30));
+    // without the input's: TIME from the accelerometers', and the terminal says so
+    let (mut s, seq) = stream(60, 1000, false);
+    s.extend(event(
+        seq,
+        20,
+        EventKind::Release {
+            source: ReleaseSource::Accelerometers,
+        },
+        false,
+    ));
+    s.extend(event(
+        seq + 1,
+        60,
+        EventKind::Disarmed { lost: None },
+        false,
+    ));
+    let (d, a) = decode_bytes(&s);
+    let text = freedrop_ground::decode::summary("cap.bin", dir, &d, &a);
+    assert!(
+        text.contains(
+            "segment 1: TIME counts from the release the firmware found on its accelerometers"
+        ),
+        "{text}"
+    );
+    assert!(!text.contains("the firmware lost"), "{text}");
+    assert_eq!(a.release_sample(a.segments[0].epoch), Some(20));
+}
