@@ -19,6 +19,7 @@ pub(crate) use crate::events::TimedEvent;
 use crate::groups::Rate;
 use crate::layout::Layout;
 use crate::record::Record;
+use crate::release::ReleaseDetector;
 use crate::source::{Housekeeping, SampleSource};
 use core::num::NonZeroU64;
 use freedrop_shared::wire::{Event, EventKind, EventLoss, MAX_CHANNELS, ReleaseSource};
@@ -151,6 +152,10 @@ pub struct Sampler<'r, S, const C: usize, const R: usize> {
     events: EventQueue<16>,
     record: &'r mut Record<C, R>,
     counters: SamplerCounters,
+    /// the release input's first edge this arming has been taken (later ones are bounces)
+    input_released: bool,
+    /// the accelerometer release fallback (`release`)
+    fallback: ReleaseDetector,
 }
 
 impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Sampler<'r, S, C, R> {
@@ -180,6 +185,8 @@ impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Sampler<'r, S, C, R
             events: EventQueue::new(),
             record,
             counters: SamplerCounters::default(),
+            input_released: false,
+            fallback: ReleaseDetector::new(layout),
         }
     }
 
@@ -231,6 +238,8 @@ impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Sampler<'r, S, C, R
         self.record.clear();
         self.counters = SamplerCounters::default();
         self.events.reset_count();
+        self.input_released = false;
+        self.fallback.arm(self.rate_hz);
         self.event(now_us, EventKind::Armed);
     }
 
@@ -249,14 +258,19 @@ impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Sampler<'r, S, C, R
         }
     }
 
-    /// The store released (burn-bolt or breakwire input): the t = 0 marker.
+    /// The store released (burn-bolt or breakwire input): the t = 0 marker. Only the first
+    /// edge of an arming makes an event: a bouncing contact's later edges are ignored
+    /// (`docs/release-detection.md`).
     pub fn release(&mut self, now_us: u64) {
-        self.event(
-            now_us,
-            EventKind::Release {
-                source: ReleaseSource::Input,
-            },
-        );
+        if !self.input_released {
+            self.input_released = true;
+            self.event(
+                now_us,
+                EventKind::Release {
+                    source: ReleaseSource::Input,
+                },
+            );
+        }
     }
 
     /// A new sample rate, with a RateChanged event. The rate is constant within an arming:
@@ -290,6 +304,17 @@ impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Sampler<'r, S, C, R
             time_us: now_us,
             event,
         });
+    }
+
+    /// An event at sample `sample` (an estimate of an earlier instant: the release fallback's).
+    pub fn event_at(&mut self, time_us: u64, sample: u32, kind: EventKind) {
+        let event = Event {
+            sample,
+            replay: false,
+            kind,
+        };
+        // (like `event`: a full queue refuses and counts it)
+        self.events.push(TimedEvent { time_us, event });
     }
 
     /// When sample set `index` is due at the current rate, µs.
@@ -366,6 +391,11 @@ impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Sampler<'r, S, C, R
         }
         let index = self.next;
         self.record.push(index, &set);
+        // the accelerometer release fallback: its mark is an earlier set's index
+        if let Some(seen) = self.fallback.update(index, &set) {
+            let at = self.fallback.mark(seen, self.record);
+            self.event_at(self.due(at), at, crate::release::event_kind());
+        }
         if self.block.len == 0 {
             self.block.first = index;
             self.block.time_us = now_us;
