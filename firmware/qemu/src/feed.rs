@@ -9,7 +9,7 @@ use crate::ring::{FedSet, RING, Ring};
 use core::cell::RefCell;
 use critical_section::{CriticalSection, Mutex};
 use freedrop_shared::hil::{self, MAX_BATCH, MAX_MESSAGE, Setup, ToHost, ToTarget};
-use freedrop_shared::wire::samples;
+use freedrop_shared::wire::{samples, writer};
 
 /// The HIL port.
 pub const HIL: Uart = Uart(0x4000_4000);
@@ -53,11 +53,13 @@ pub static FEED: Mutex<RefCell<Feed>> = Mutex::new(RefCell::new(Feed {
 static RX: Mutex<RefCell<heapless::Vec<u8, MAX_MESSAGE>>> =
     Mutex::new(RefCell::new(heapless::Vec::new()));
 
-/// Send a message on the HIL port (TX is shared by the interrupts: inside a critical section).
+/// Send a message on the HIL port (TX is shared by the interrupts: inside a critical section),
+/// framed by the direct writer (the bytes of `hil::encode`, without postcard's serializer).
 pub fn send(cs: CriticalSection<'_>, msg: &ToHost) {
     let _ = cs;
-    let mut buf = [0u8; 96];
-    if let Ok(n) = hil::encode(msg, &mut buf) {
+    // (the longest, a report with every field at its longest, is 98 bytes)
+    let mut buf = [0u8; 128];
+    if let Ok(n) = writer::write_to_host(msg, &mut buf) {
         for &b in buf.iter().take(n) {
             HIL.write_blocking(b);
         }

@@ -297,8 +297,8 @@ impl Sink for Writer<'_> {
     }
 }
 
-/// Bytes of [`Small`].
-const SMALL: usize = 64;
+/// Bytes of [`Small`] (a HIL report: 1 + 1 + 10 × 5 + 4 × 10 = 92).
+const SMALL: usize = 96;
 
 /// A body's fields gathered before they go through the CRC and COBS in one piece (a sample
 /// frame's header, an event): most of a frame's small fields in one call.
@@ -526,6 +526,77 @@ pub fn write_frame(frame: &Frame<'_>, out: &mut [u8]) -> Result<usize, WireError
     w.cobs.finish()
 }
 
+/// Write a HIL-port message (target → host) onto `out` as it goes on the wire — the bytes of
+/// [`crate::hil::encode`] (the envelope's protocol version, the message as postcard lays it,
+/// CRC-32, COBS, 0x00), without postcard's serializer: the QEMU build's sending path.
+pub fn write_to_host(msg: &crate::hil::ToHost, out: &mut [u8]) -> Result<usize, WireError> {
+    use crate::hil::{HIL_VERSION, Report, ToHost};
+    let mut head = Small::new();
+    head.u8(HIL_VERSION);
+    let v = |x: u32| u64::from(x);
+    match *msg {
+        ToHost::Hello {
+            channels,
+            max_batch,
+        } => {
+            head.varint(0);
+            head.u8(channels);
+            head.varint(u64::from(max_batch));
+        }
+        ToHost::Need { first, count } => {
+            head.varint(1);
+            head.varint(v(first));
+            head.varint(u64::from(count));
+        }
+        ToHost::Report(Report {
+            counters: c,
+            stalls,
+            elapsed_ns,
+            tick_ns,
+            hil_ns,
+            idle_ns,
+        }) => {
+            head.varint(2);
+            let crate::counters::Counters {
+                sampled,
+                missed,
+                unsent,
+                frames,
+                dropped_frames,
+                bytes_sent,
+                commands,
+                events_lost,
+                events_unlogged,
+            } = c;
+            for x in [
+                sampled,
+                missed,
+                unsent,
+                frames,
+                dropped_frames,
+                bytes_sent,
+                commands,
+                events_lost,
+                events_unlogged,
+                stalls,
+            ] {
+                head.varint(v(x));
+            }
+            for x in [elapsed_ns, tick_ns, hil_ns, idle_ns] {
+                head.varint(x);
+            }
+        }
+    }
+    let mut w = Writer {
+        cobs: Cobs::new(out),
+        crc: Crc32::new(),
+    };
+    w.put(head.bytes().ok_or(WireError::BufferFull)?);
+    let crc = w.crc.finalize().to_le_bytes();
+    w.cobs.write(&crc);
+    w.cobs.finish()
+}
+
 /// The identifier sample frames name a Description by: the CRC-32 of its bytes (spec §3.1).
 pub fn description_id(d: &Description<'_>) -> DescriptionId {
     let mut c = CrcOnly(Crc32::new());
@@ -725,6 +796,31 @@ mod tests {
         #[test]
         fn the_crc_is_the_crc_crates(data in proptest::collection::vec(any::<u8>(), 0..600)) {
             prop_assert_eq!(crc32(&data), CRC.checksum(&data));
+        }
+    }
+
+    proptest! {
+        #[test]
+        fn hil_messages_are_hil_encodes(a in any::<[u32; 10]>(), b in any::<[u64; 4]>(), ch in any::<u8>(), n in any::<u16>(), slack in -3i32..3) {
+            use crate::counters::Counters;
+            use crate::hil::{Report, ToHost, encode};
+            let r = Report {
+                counters: Counters {
+                    sampled: a[0], missed: a[1], unsent: a[2], frames: a[3], dropped_frames: a[4],
+                    bytes_sent: a[5], commands: a[6], events_lost: a[7], events_unlogged: a[8],
+                },
+                stalls: a[9], elapsed_ns: b[0] >> (b[1] % 64), tick_ns: b[1], hil_ns: b[2] >> 40, idle_ns: b[3],
+            };
+            for m in [ToHost::Hello { channels: ch, max_batch: n }, ToHost::Need { first: a[0], count: n }, ToHost::Report(r)] {
+                let mut x = vec![0u8; 256];
+                let len = encode(&m, &mut x).unwrap();
+                let mut y = vec![0u8; 256];
+                let l2 = write_to_host(&m, &mut y).unwrap();
+                prop_assert_eq!(&x[..len], &y[..l2]);
+                let size = (len as i32 + slack).max(0) as usize;
+                let (mut x, mut y) = (vec![0u8; size], vec![0u8; size]);
+                prop_assert_eq!(encode(&m, &mut x).is_ok(), write_to_host(&m, &mut y).is_ok());
+            }
         }
     }
 
