@@ -85,6 +85,31 @@ impl<const C: usize, const R: usize> Record<C, R> {
         }
     }
 
+    /// The sets `from`, `from + 1`, … that [`Self::get`] would give one by one, as one slice:
+    /// at most `max` of them, up to the first one not held and not past the end of the ring's
+    /// storage (empty if `from` is not held, or where the indices would wrap).
+    pub fn held_run(&self, from: u32, max: u32) -> &[[i16; C]] {
+        let age = self.next.wrapping_sub(from);
+        if age == 0 || age > R as u32 {
+            return &[];
+        }
+        let s = Self::slot(from);
+        // (age ≤ next − from: the indices from..from + limit do not wrap)
+        let limit = (max.min(age) as usize).min(R - s);
+        let mut n = 0usize;
+        while n < limit {
+            let i = s + n;
+            let word = self.valid.get(i / 32).copied().unwrap_or(0) >> (i % 32);
+            // the valid bits from slot i on in this word (the shift brings in zeros above)
+            let ones = (!word).trailing_zeros() as usize;
+            n += ones;
+            if ones < 32 - i % 32 {
+                break;
+            }
+        }
+        self.data.get(s..s + n.min(limit)).unwrap_or(&[])
+    }
+
     /// Index of the next set to be written.
     pub fn next_index(&self) -> u32 {
         self.next
@@ -133,5 +158,41 @@ mod tests {
         assert_eq!(r.get(156), None);
         r.clear();
         assert_eq!(r.get(256), None);
+    }
+
+    #[test]
+    fn held_runs_are_what_get_gives() {
+        let mut r: Box<Record<2, 100>> = Box::default();
+        let mut i = 0u32;
+        let mut lcg = 1u32;
+        for _ in 0..400 {
+            lcg = lcg.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            // jumps now and then (overruns)
+            i += if lcg >> 28 == 0 {
+                1 + (lcg >> 20) % 40
+            } else {
+                1
+            };
+            r.push(i, &[i as i16, 0]);
+            for from in i.saturating_sub(130)..=i + 1 {
+                for max in [0u32, 1, 5, 37, 200] {
+                    let run = r.held_run(from, max);
+                    let mut n = 0u32;
+                    while n < max && r.get(from + n).is_some() {
+                        n += 1;
+                    }
+                    // one slice: shorter only at the end of the ring's storage
+                    let s = (from as usize) % 100;
+                    assert!(run.len() as u32 <= n, "{from} {max}");
+                    assert!(
+                        run.len() as u32 == n || s + run.len() == 100,
+                        "{from} {max}"
+                    );
+                    for (j, set) in run.iter().enumerate() {
+                        assert_eq!(Some(set), r.get(from + j as u32));
+                    }
+                }
+            }
+        }
     }
 }

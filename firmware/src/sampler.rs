@@ -68,6 +68,116 @@ fn saturation_test(sat: u16) -> (i32, u32) {
     (sat - 1, (2 * sat - 1).max(0) as u32)
 }
 
+/// How [`Sampler::gather`] copies a group's channels out of the record's sets: the channels
+/// with their saturation tests, and for the usual layouts (3, 6 or 9 consecutive channels) a
+/// fixed-width copy with a quick test of the whole copy that rules saturation out.
+struct RowCopy<'c> {
+    /// (channel, a, b): saturated when `(v + a) as u32 ≥ b`
+    cols: &'c [(usize, i32, u32)],
+    /// the first channel, when the group's are consecutive
+    first: Option<usize>,
+    /// no sample saturates when every `(v + quick) as u32`, or-ed, is below `2·quick`
+    /// (`quick` a power of two below every channel's saturation count; 0: always test)
+    quick: u32,
+}
+
+impl<'c> RowCopy<'c> {
+    fn new<const C: usize>(cols: &'c [(usize, i32, u32)], saturation: &[u16; C]) -> Self {
+        let first = cols.first().map(|&(c, _, _)| c).filter(|&c0| {
+            c0 + cols.len() <= C && cols.iter().enumerate().all(|(j, &(c, _, _))| c == c0 + j)
+        });
+        // the least saturation count, and the largest power of two below it: |v| ≥ sat
+        // is then outside −quick..quick, where v + quick is below 2·quick (and so is an or)
+        let least = cols
+            .iter()
+            .map(|&(c, _, _)| saturation.get(c).copied().unwrap_or(u16::MAX))
+            .min()
+            .unwrap_or(u16::MAX);
+        let quick = match least {
+            0 | 1 => 0,
+            s => 1u32 << (15 - (s - 1).leading_zeros()),
+        };
+        RowCopy { cols, first, quick }
+    }
+
+    /// Copy the group's channels of `rows` into `out` (sample-major; as many as fit); the
+    /// saturation mask of what was copied, bit j for the group's channel j (of the rows that
+    /// did not fit too).
+    #[inline(always)]
+    fn rows<const C: usize>(&self, rows: &[[i16; C]], out: &mut [i16]) -> u32 {
+        let width = self.cols.len();
+        let n = rows.len() * width;
+        if let Some(c0) = self.first
+            && let Some(o) = out.get_mut(..n)
+        {
+            let or = match width {
+                3 => Some(copy_fixed::<C, 3>(rows, c0, self.quick, o)),
+                6 => Some(copy_fixed::<C, 6>(rows, c0, self.quick, o)),
+                9 => Some(copy_fixed::<C, 9>(rows, c0, self.quick, o)),
+                _ => None,
+            };
+            if let Some(or) = or {
+                if or < 2 * self.quick {
+                    return 0;
+                }
+                return self.saturated(o);
+            }
+        }
+        self.rows_each(rows, out)
+    }
+
+    /// The saturation mask of copied samples (sample-major, the group's channels).
+    #[inline(never)]
+    fn saturated(&self, out: &[i16]) -> u32 {
+        let mut hit = 0u32;
+        for set in out.chunks_exact(self.cols.len().max(1)) {
+            for (j, (&v, &(_, a, b))) in set.iter().zip(self.cols).enumerate() {
+                hit |= u32::from((i32::from(v) + a) as u32 >= b) << j;
+            }
+        }
+        hit
+    }
+
+    /// [`Self::rows`] a sample at a time.
+    #[inline(never)]
+    fn rows_each<const C: usize>(&self, rows: &[[i16; C]], out: &mut [i16]) -> u32 {
+        let width = self.cols.len();
+        let mut hit = 0u32;
+        for (r, set) in rows.iter().enumerate() {
+            let mut o = out.get_mut(r * width..).unwrap_or(&mut []).iter_mut();
+            for (j, &(c, a, b)) in self.cols.iter().enumerate() {
+                let v = set.get(c).copied().unwrap_or(0);
+                if let Some(o) = o.next() {
+                    *o = v;
+                }
+                hit |= u32::from((i32::from(v) + a) as u32 >= b) << j;
+            }
+        }
+        hit
+    }
+}
+
+/// Channels `c0..c0 + W` of `rows` into `out` (`W` a set); the or of every `(v + quick) as u32`.
+#[inline(never)]
+fn copy_fixed<const C: usize, const W: usize>(
+    rows: &[[i16; C]],
+    c0: usize,
+    quick: u32,
+    out: &mut [i16],
+) -> u32 {
+    let mut or = 0u32;
+    for (set, o) in rows.iter().zip(out.chunks_exact_mut(W)) {
+        let Some(src) = set.get(c0..).and_then(|s| s.first_chunk::<W>()) else {
+            continue;
+        };
+        for (d, &v) in o.iter_mut().zip(src) {
+            *d = v;
+            or |= (i32::from(v) as u32).wrapping_add(quick);
+        }
+    }
+    or
+}
+
 /// [`Rate::tick_of`] for k, k + 1, …: the tick `ceil(k·r0/rg)` and `tick·rg − k·r0`, stepped
 /// by the quotient and remainder of `r0/rg` (exact while the tick fits a `u64`; `tick_of`
 /// saturates at `u32::MAX`, and every tick at or past it ends a gather alike).
@@ -492,6 +602,43 @@ impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Sampler<'r, S, C, R
             *slot = (c, a, b);
         }
         let cols = cols.get(..width).unwrap_or(&[]);
+        let copy = RowCopy::new(cols, &self.saturation);
+        if rate.hz == rate.base {
+            // one sample a tick (the base group): the record's consecutive sets a slice at a
+            // time (k is the tick, and below 2³²)
+            let mut tick = u32::try_from(k).unwrap_or(u32::MAX);
+            loop {
+                if tick >= end || run.sets >= max {
+                    run.next = if run.sets >= max { tick } else { end.max(from) };
+                    break;
+                }
+                let want = (end - tick).min(u32::try_from(max - run.sets).unwrap_or(u32::MAX));
+                let mut rows = self.record.held_run(tick, want);
+                if rows.is_empty() {
+                    match self.record.get(tick) {
+                        Some(set) => rows = core::slice::from_ref(set),
+                        None if run.sets == 0 => {
+                            run.skipped += 1;
+                            tick += 1;
+                            continue;
+                        }
+                        None => {
+                            run.next = tick;
+                            break;
+                        }
+                    }
+                }
+                if run.sets == 0 {
+                    run.first = u64::from(tick);
+                    run.first_tick = tick;
+                }
+                let o = out.get_mut(run.sets * width..).unwrap_or(&mut []);
+                run.saturated |= copy.rows(rows, o);
+                run.sets += rows.len();
+                tick += rows.len() as u32;
+            }
+            return run;
+        }
         let mut saturated = 0u32;
         // the tick of sample k, ceil(k·r0/rg), kept as a quotient and remainder and stepped
         // (no division a sample)
@@ -513,29 +660,8 @@ impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Sampler<'r, S, C, R
                         run.first = k;
                         run.first_tick = tick;
                     }
-                    let base = run.sets * width;
-                    let mut hit = 0u32;
-                    match out.get_mut(base..base + width) {
-                        // (the usual case: no bounds check a sample)
-                        Some(o) => {
-                            for (j, (o, &(c, a, b))) in o.iter_mut().zip(cols).enumerate() {
-                                let v = set.get(c).copied().unwrap_or(0);
-                                *o = v;
-                                hit |= u32::from((i32::from(v) + a) as u32 >= b) << j;
-                            }
-                        }
-                        None => {
-                            let mut o = out.get_mut(base..).unwrap_or(&mut []).iter_mut();
-                            for (j, &(c, a, b)) in cols.iter().enumerate() {
-                                let v = set.get(c).copied().unwrap_or(0);
-                                if let Some(o) = o.next() {
-                                    *o = v;
-                                }
-                                hit |= u32::from((i32::from(v) + a) as u32 >= b) << j;
-                            }
-                        }
-                    }
-                    saturated |= hit;
+                    let o = out.get_mut(run.sets * width..).unwrap_or(&mut []);
+                    saturated |= copy.rows(core::slice::from_ref(set), o);
                     run.sets += 1;
                 }
                 None if run.sets == 0 => run.skipped += 1,
