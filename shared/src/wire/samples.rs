@@ -436,25 +436,33 @@ fn encode_rice(samples: &[i16], channels: usize, out: &mut [u8]) -> Result<usize
         for x in column().take(p) {
             w.put(x as u32 & 0xFFFF, 16);
         }
-        let mask = (1u32 << k) - 1;
-        for &u in kept {
-            let q = u >> k;
-            if q < ESCAPE {
-                // q ones, a zero, the k low bits
-                let len = q + 1 + k;
-                if len <= 32 {
-                    w.put((((2u32 << q) - 2) << k) | (u & mask), len);
-                } else {
-                    w.put((2u32 << q) - 2, q + 1);
-                    w.put(u & mask, k);
-                }
-            } else {
-                w.put((1u32 << ESCAPE) - 1, ESCAPE);
-                w.put(u & ((1u32 << ESCAPE_BITS) - 1), ESCAPE_BITS);
-            }
-        }
+        w = rice_codes(w, kept, k);
     }
     w.finish()
+}
+
+/// Write the Rice codes of `kept` with parameter `k` (≤ [`MAX_K`]). (Out of line: the loop
+/// then keeps the writer and its constants in registers.)
+#[inline(never)]
+fn rice_codes<'a>(mut w: WordWriter<'a>, kept: &[u32], k: u32) -> WordWriter<'a> {
+    let k = k.min(u32::from(MAX_K));
+    let mask = (1u32 << k) - 1;
+    // the codes below this quotient fit one 32-bit write (and are not escapes)
+    let short = ESCAPE.min(32 - k);
+    for &u in kept {
+        let q = u >> k;
+        if q < short {
+            // q ones, a zero, the k low bits: at most 32 bits
+            w.put((((2u32 << q) - 2) << k) | (u & mask), q + 1 + k);
+        } else if q < ESCAPE {
+            w.put((2u32 << q) - 2, q + 1);
+            w.put(u & mask, k);
+        } else {
+            w.put((1u32 << ESCAPE) - 1, ESCAPE);
+            w.put(u & ((1u32 << ESCAPE_BITS) - 1), ESCAPE_BITS);
+        }
+    }
+    w
 }
 
 /// The straightforward Rice encoder, as `docs/wire-format.md` §5 states the choices (a copy of
