@@ -173,6 +173,8 @@ fn copy_fixed<const C: usize, const W: usize>(
         for (d, &v) in o.iter_mut().zip(src) {
             *d = v;
             or |= (i32::from(v) as u32).wrapping_add(quick);
+            // (not a call to `memcpy`: `record::copy_set`)
+            core::hint::black_box(());
         }
     }
     or

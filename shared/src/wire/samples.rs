@@ -441,10 +441,18 @@ fn encode_rice(samples: &[i16], channels: usize, out: &mut [u8]) -> Result<usize
     w.finish()
 }
 
-/// Write the Rice codes of `kept` with parameter `k` (≤ [`MAX_K`]). (Out of line: the loop
-/// then keeps the writer and its constants in registers.)
+/// Write the Rice codes of `kept` with parameter `k` (≤ [`MAX_K`]). (Out of line, the
+/// writer's state in locals: the loop keeps it and its constants in registers. The codes of
+/// at most 32 bits are [`WordWriter::put`] written out; the rest go through it.)
 #[inline(never)]
-fn rice_codes<'a>(mut w: WordWriter<'a>, kept: &[u32], k: u32) -> WordWriter<'a> {
+fn rice_codes<'a>(w: WordWriter<'a>, kept: &[u32], k: u32) -> WordWriter<'a> {
+    let WordWriter {
+        mut out,
+        mut pos,
+        mut acc,
+        mut free,
+        mut full,
+    } = w;
     let k = k.min(u32::from(MAX_K));
     let mask = (1u32 << k) - 1;
     // the codes below this quotient fit one 32-bit write (and are not escapes)
@@ -452,17 +460,55 @@ fn rice_codes<'a>(mut w: WordWriter<'a>, kept: &[u32], k: u32) -> WordWriter<'a>
     for &u in kept {
         let q = u >> k;
         if q < short {
-            // q ones, a zero, the k low bits: at most 32 bits
-            w.put((((2u32 << q) - 2) << k) | (u & mask), q + 1 + k);
-        } else if q < ESCAPE {
-            w.put((2u32 << q) - 2, q + 1);
-            w.put(u & mask, k);
-        } else {
-            w.put((1u32 << ESCAPE) - 1, ESCAPE);
-            w.put(u & ((1u32 << ESCAPE_BITS) - 1), ESCAPE_BITS);
+            // q ones, a zero, the k low bits: n ≤ 32 bits
+            let n = q + 1 + k;
+            let v = (((2u32 << q) - 2) << k) | (u & mask);
+            if n < free {
+                free -= n;
+                acc |= v << free;
+            } else {
+                // the word fills: `over` bits (fewer than 32) go to the next
+                let over = n - free;
+                let word = acc | (v >> over);
+                free = 32 - over;
+                acc = v.checked_shl(free).unwrap_or(0);
+                match out.get_mut(pos..).and_then(|s| s.first_chunk_mut::<4>()) {
+                    Some(d) => *d = word.to_be_bytes(),
+                    None => full |= tail(out, pos, word),
+                }
+                pos += 4;
+            }
+            continue;
         }
+        let mut t = WordWriter {
+            out,
+            pos,
+            acc,
+            free,
+            full,
+        };
+        if q < ESCAPE {
+            t.put((2u32 << q) - 2, q + 1);
+            t.put(u & mask, k);
+        } else {
+            t.put((1u32 << ESCAPE) - 1, ESCAPE);
+            t.put(u & ((1u32 << ESCAPE_BITS) - 1), ESCAPE_BITS);
+        }
+        WordWriter {
+            out,
+            pos,
+            acc,
+            free,
+            full,
+        } = t;
     }
-    w
+    WordWriter {
+        out,
+        pos,
+        acc,
+        free,
+        full,
+    }
 }
 
 /// The straightforward Rice encoder, as `docs/wire-format.md` §5 states the choices (a copy of
