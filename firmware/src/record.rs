@@ -71,6 +71,22 @@ impl<const C: usize, const R: usize> Record<C, R> {
         self.next = index.wrapping_add(1);
     }
 
+    /// [`Self::push`] without the copy: the slot of set `index`, zeroed, for the sample
+    /// source to read into (it holds the set from now on).
+    #[inline(always)]
+    pub fn push_slot(&mut self, index: u32) -> Option<&mut [i16; C]> {
+        let gap = index.wrapping_sub(self.next).min(R as u32);
+        for k in 0..gap {
+            self.set_valid(Self::slot(self.next.wrapping_add(k)), false);
+        }
+        let s = Self::slot(index);
+        self.set_valid(s, true);
+        self.next = index.wrapping_add(1);
+        let d = self.data.get_mut(s)?;
+        zero_set(d);
+        Some(d)
+    }
+
     /// Set `index`, if it is still held.
     pub fn get(&self, index: u32) -> Option<&[i16; C]> {
         let age = self.next.wrapping_sub(index);
@@ -129,6 +145,22 @@ pub fn copy_set<const C: usize>(dst: &mut [i16; C], src: &[i16; C]) {
     for (d, &s) in dst.iter_mut().zip(src) {
         *d = s;
         core::hint::black_box(());
+    }
+}
+
+/// `*dst = [0; C]`, two elements at a time (not a call to `memset`: `copy_set`).
+#[inline(always)]
+pub fn zero_set<const C: usize>(dst: &mut [i16; C]) {
+    let mut pairs = dst.chunks_exact_mut(2);
+    for p in &mut pairs {
+        if let [a, b] = p {
+            *a = 0;
+            *b = 0;
+        }
+        core::hint::black_box(());
+    }
+    for v in pairs.into_remainder() {
+        *v = 0;
     }
 }
 

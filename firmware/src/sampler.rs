@@ -491,8 +491,20 @@ impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Sampler<'r, S, C, R
             self.next = self.next.wrapping_add(missed);
             self.counters.missed = self.counters.missed.wrapping_add(missed);
         }
-        let mut set = [0i16; C];
-        if let Err(f) = self.source.read(&mut set) {
+        let index = self.next;
+        // the set read straight into its slot in the record (zeroed first)
+        let mut spare;
+        let set = match self.record.push_slot(index) {
+            Some(slot) => slot,
+            None => {
+                spare = [0i16; C];
+                &mut spare
+            }
+        };
+        let read = self.source.read(set);
+        // the accelerometer release fallback: its mark is an earlier set's index
+        let seen = self.fallback.update(index, set);
+        if let Err(f) = read {
             self.event(
                 now_us,
                 EventKind::SensorFault {
@@ -501,10 +513,7 @@ impl<'r, S: SampleSource<C>, const C: usize, const R: usize> Sampler<'r, S, C, R
                 },
             );
         }
-        let index = self.next;
-        self.record.push(index, &set);
-        // the accelerometer release fallback: its mark is an earlier set's index
-        if let Some(seen) = self.fallback.update(index, &set) {
+        if let Some(seen) = seen {
             let at = self.fallback.mark(seen, self.record);
             self.event_at(self.due(at), at, crate::release::event_kind());
         }
