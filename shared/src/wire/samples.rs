@@ -289,37 +289,56 @@ fn tail(out: &mut [u8], pos: usize, w: u32) -> bool {
     full
 }
 
+/// Σ(u >> k), Σ(u >> (k + 1)), Σ(u >> (k + 2)) and the largest u of a channel's zig-zag
+/// residuals: what the candidate Rice parameters are costed from.
+#[derive(Clone, Copy)]
+struct Costs {
+    q: [u32; 3],
+    umax: u32,
+}
+
 /// The order-`P` zig-zag residuals of channel `c` of `samples` (`channels` a set) from its
-/// sample `P` on, into `out`; how many. (By index with a stride, the history in registers.)
-#[inline(always)]
-fn residuals<const P: usize>(samples: &[i16], c: usize, channels: usize, out: &mut [u32]) -> u32 {
+/// sample `P` on, into `out`: how many, and their [`Costs`] from `k` (< 32) on. (Out of
+/// line, a set at a time: the history and the sums stay in registers.)
+#[inline(never)]
+fn residuals<const P: usize>(
+    samples: &[i16],
+    c: usize,
+    channels: usize,
+    out: &mut [u32],
+    k: u32,
+) -> (u32, Costs) {
+    let k = k.min(31);
     let (mut x1, mut x2, mut x3) = (0i32, 0i32, 0i32);
-    let mut i = c;
-    for _ in 0..P {
-        let Some(&v) = samples.get(i) else {
-            return 0;
-        };
-        (x1, x2, x3) = (i32::from(v), x1, x2);
-        i += channels;
+    let mut sets = samples.chunks_exact(channels.max(1));
+    for set in sets.by_ref().take(P) {
+        let v = set.get(c).map_or(0, |&v| i32::from(v));
+        (x1, x2, x3) = (v, x1, x2);
     }
-    let mut m = 0;
-    for slot in out.iter_mut() {
-        let Some(&v) = samples.get(i) else {
-            break;
-        };
-        let x = i32::from(v);
+    let (mut m, mut q0, mut q1, mut q2, mut umax) = (0u32, 0u32, 0u32, 0u32, 0u32);
+    for (slot, set) in out.iter_mut().zip(sets) {
+        let x = set.get(c).map_or(0, |&v| i32::from(v));
         let r = match P {
             0 => x,
             1 => x - x1,
             2 => x - 2 * x1 + x2,
             _ => x - 3 * x1 + 3 * x2 - x3,
         };
-        *slot = zigzag(r);
+        let u = zigzag(r);
+        *slot = u;
+        let v = u >> k;
+        q0 += v;
+        q1 += v >> 1;
+        q2 += v >> 2;
+        umax = umax.max(u);
         m += 1;
         (x1, x2, x3) = (x, x1, x2);
-        i += channels;
     }
-    m
+    let costs = Costs {
+        q: [q0, q1, q2],
+        umax,
+    };
+    (m, costs)
 }
 
 /// The Rice encoding (`docs/wire-format.md` §5), built for speed and byte-identical to the
@@ -376,16 +395,9 @@ fn encode_rice(samples: &[i16], channels: usize, out: &mut [u8]) -> Result<usize
                 p = q;
             }
         }
-        // 2. The order-p residuals, zig-zagged, kept.
-        let m = match p {
-            0 => residuals::<0>(samples, c, channels, &mut zz),
-            1 => residuals::<1>(samples, c, channels, &mut zz),
-            2 => residuals::<2>(samples, c, channels, &mut zz),
-            _ => residuals::<3>(samples, c, channels, &mut zz),
-        };
-        let kept = zz.get(..m as usize).unwrap_or(&[]);
-        // 3. The Rice parameter: k ≈ log2(mean zig-zag residual) and its neighbours, costed
-        //    from Σ(u >> k); verbatim if nothing beats 16 bits a sample.
+        // 2. The Rice parameter's candidates: k ≈ log2(mean zig-zag residual) and its
+        //    neighbours, costed from Σ(u >> k) (step 3); verbatim if nothing beats 16 bits a
+        //    sample.
         let count = sets.saturating_sub(p).max(1) as u32;
         let mean = (2 * sums.get(p).copied().unwrap_or(0))
             .checked_div(count)
@@ -397,14 +409,19 @@ fn encode_rice(samples: &[i16], channels: usize, out: &mut [u8]) -> Result<usize
         };
         let k_lo = guess.saturating_sub(1);
         let k_hi = (guess + 1).min(u32::from(MAX_K));
-        let (mut q0, mut q1, mut q2, mut umax) = (0u32, 0u32, 0u32, 0u32);
-        for &u in kept {
-            let v = u >> k_lo;
-            q0 += v;
-            q1 += v >> 1;
-            q2 += v >> 2;
-            umax = umax.max(u);
-        }
+        //    The order-p residuals, zig-zagged, kept, and their sums from k_lo on.
+        let (m, costs) = match p {
+            0 => residuals::<0>(samples, c, channels, &mut zz, k_lo),
+            1 => residuals::<1>(samples, c, channels, &mut zz, k_lo),
+            2 => residuals::<2>(samples, c, channels, &mut zz, k_lo),
+            _ => residuals::<3>(samples, c, channels, &mut zz, k_lo),
+        };
+        let kept = zz.get(..m as usize).unwrap_or(&[]);
+        let Costs {
+            q: [q0, q1, q2],
+            umax,
+        } = costs;
+        // 3. The Rice parameter.
         let mut best: (u32, u32) = ((sets as u32) * 16, u32::from(VERBATIM));
         for (i, k) in (k_lo..=k_hi).enumerate() {
             let rice = if (umax >> k) < ESCAPE {
