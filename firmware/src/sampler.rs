@@ -110,6 +110,7 @@ impl<'c> RowCopy<'c> {
         if let Some(c0) = self.first
             && let Some(o) = out.get_mut(..n)
         {
+            // (widths that are multiples of 3: `copy_fixed`)
             let or = match width {
                 3 => Some(copy_fixed::<C, 3>(rows, c0, self.quick, o)),
                 6 => Some(copy_fixed::<C, 6>(rows, c0, self.quick, o)),
@@ -157,7 +158,8 @@ impl<'c> RowCopy<'c> {
     }
 }
 
-/// Channels `c0..c0 + W` of `rows` into `out` (`W` a set); the or of every `(v + quick) as u32`.
+/// Channels `c0..c0 + W` of `rows` into `out` (`W` a set, a multiple of 3); the or of every
+/// `(v + quick) as u32`.
 #[inline(never)]
 fn copy_fixed<const C: usize, const W: usize>(
     rows: &[[i16; C]],
@@ -170,9 +172,14 @@ fn copy_fixed<const C: usize, const W: usize>(
         let Some(src) = set.get(c0..).and_then(|s| s.first_chunk::<W>()) else {
             continue;
         };
-        for (d, &v) in o.iter_mut().zip(src) {
-            *d = v;
-            or |= (i32::from(v) as u32).wrapping_add(quick);
+        // three at a time (W is 3, 6 or 9)
+        for (d, s) in o.chunks_exact_mut(3).zip(src.chunks_exact(3)) {
+            if let ([d0, d1, d2], &[v0, v1, v2]) = (d, s) {
+                (*d0, *d1, *d2) = (v0, v1, v2);
+                or |= (i32::from(v0) as u32).wrapping_add(quick)
+                    | (i32::from(v1) as u32).wrapping_add(quick)
+                    | (i32::from(v2) as u32).wrapping_add(quick);
+            }
             // (not a call to `memcpy`: `record::copy_set`)
             core::hint::black_box(());
         }
@@ -709,6 +716,66 @@ mod tests {
                     "{v} against {sat}"
                 );
             }
+        }
+    }
+
+    #[test]
+    fn the_fixed_width_copy_is_the_sample_at_a_time_one() {
+        let mut lcg = 7u32;
+        let mut next = move || {
+            lcg = lcg.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            lcg
+        };
+        for round in 0..3000 {
+            let mut rows = [[0i16; 9]; 20];
+            // small signals, full scale, and values around the saturation counts
+            let scale = [8u32, 16, 32, 16][round % 4];
+            for v in rows.iter_mut().flatten() {
+                *v = ((next() >> 16) as i16) >> (16 - scale.min(16));
+            }
+            let mut saturation = [0u16; 9];
+            for s in saturation.iter_mut() {
+                *s = match next() % 6 {
+                    0 => 0,
+                    1 => 1,
+                    2 => (next() >> 16) as u16,
+                    3 => 4095,
+                    4 => 26214,
+                    _ => 1 + (next() % 300) as u16,
+                };
+            }
+            let (c0, width) = [(0, 3), (3, 6), (0, 9), (6, 3), (1, 6), (2, 4)][round % 6];
+            let mut cols = [(0usize, 0i32, 0u32); MAX_CHANNELS];
+            let mut channels = [0u8; MAX_CHANNELS];
+            for (j, slot) in cols.iter_mut().take(width).enumerate() {
+                // now and then not consecutive
+                let c = if round % 7 == 0 {
+                    (c0 + 2 * j) % 9
+                } else {
+                    c0 + j
+                };
+                channels[j] = c as u8;
+                let (a, b) = saturation_test(saturation[c]);
+                *slot = (c, a, b);
+            }
+            let cols = &cols[..width];
+            let copy = RowCopy::new(cols, &saturation);
+            let n = (next() % 21) as usize;
+            let room = [n * width, n * width + 3, (n * width).saturating_sub(4)][round % 3];
+            let (mut fast, mut each) = ([0i16; 200], [0i16; 200]);
+            let got = copy.rows(&rows[..n], &mut fast[..room]);
+            let want = copy.rows_each(&rows[..n], &mut each[..room]);
+            assert_eq!(got, want, "round {round}");
+            assert_eq!(fast, each, "round {round}");
+            // and the mask is |v| ≥ sat
+            let mut mask = 0u32;
+            for set in &rows[..n] {
+                for (j, &c) in channels[..width].iter().enumerate() {
+                    let c = usize::from(c);
+                    mask |= u32::from(set[c].unsigned_abs() >= saturation[c]) << j;
+                }
+            }
+            assert_eq!(got, mask, "round {round}");
         }
     }
 
