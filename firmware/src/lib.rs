@@ -27,7 +27,8 @@
 //!
 //! No panicking paths outside tests: the crate denies `unwrap`, `expect`, `panic!`, indexing
 //! and slicing (every access is `get`), and `scripts/test` runs clippy for the target with
-//! these lints.
+//! these lints; the board and QEMU builds prove it at link time (feature `panic-proof`, the
+//! `panic_proof` module).
 #![no_std]
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
@@ -53,8 +54,12 @@ pub mod events;
 pub mod groups;
 pub mod layout;
 pub mod link;
+#[cfg(feature = "log-frames")]
+pub mod log_frames;
 pub mod onboard;
 pub mod packer;
+#[cfg(feature = "panic-proof")]
+mod panic_proof;
 pub mod record;
 pub mod release;
 pub mod sampler;

@@ -1,9 +1,9 @@
 //! The defmt logger: a SEGGER RTT up channel, as `defmt-rtt` makes it (the host side —
 //! `probe-rs run` — is the same), but without a panicking path: `defmt-rtt` panics when its
 //! logger is taken reentrantly ("defmt logger taken reentrantly", "defmt release out of
-//! context"), and those panics are linked into every build that logs. Here a nested
-//! acquire (a log from inside a log's formatting, or from a fault handler while a log is
-//! open) is counted and its frame dropped, and the outer frame goes on.
+//! context"), and those panics are linked into every build that logs. The frames' nesting is
+//! `freedrop_firmware::log_frames` (a nested acquire counted and its frame dropped, the outer
+//! frame going on); this file is the transport.
 //!
 //! Non-blocking: a frame that does not fit in the buffer is cut short (the host's decoder
 //! skips it); with no probe attached, nothing ever reads the buffer and logs are lost, never
@@ -11,7 +11,8 @@
 #![allow(unsafe_code)]
 
 use core::cell::UnsafeCell;
-use core::sync::atomic::{AtomicU32, AtomicUsize, Ordering};
+use core::sync::atomic::{AtomicUsize, Ordering};
+use freedrop_firmware::log_frames::LogFrames;
 
 /// Bytes of the up channel's buffer.
 const SIZE: usize = 1024;
@@ -63,25 +64,12 @@ pub static _SEGGER_RTT: ControlBlock = ControlBlock {
     },
 };
 
-/// Frames dropped because the logger was taken reentrantly.
-pub static NESTED: AtomicU32 = AtomicU32::new(0);
-
-struct State {
-    /// acquires not yet released (1: a frame is open; more: nested, dropped)
-    depth: u32,
-    restore: critical_section::RestoreState,
-    encoder: defmt::Encoder,
-}
-
-struct Cell(UnsafeCell<State>);
+/// The frames' nesting (a nested acquire dropped and counted: `LogFrames::nested`).
+struct Cell(UnsafeCell<LogFrames>);
 // SAFETY: touched only between `acquire` and `release`, inside the critical section.
 unsafe impl Sync for Cell {}
 
-static STATE: Cell = Cell(UnsafeCell::new(State {
-    depth: 0,
-    restore: critical_section::RestoreState::invalid(),
-    encoder: defmt::Encoder::new(),
-}));
+static STATE: Cell = Cell(UnsafeCell::new(LogFrames::new()));
 
 /// Copy `bytes` into the up buffer, as many as fit.
 fn put(bytes: &[u8]) {
@@ -107,45 +95,21 @@ struct Logger;
 // inside the critical section they hold.
 unsafe impl defmt::Logger for Logger {
     fn acquire() {
-        // SAFETY: released in `release` (or at once, for a nested acquire).
+        // SAFETY: released in `release` (or at once, for a nested acquire: `LogFrames`).
         let restore = unsafe { critical_section::acquire() };
-        // SAFETY: inside the critical section.
-        let s = unsafe { &mut *STATE.0.get() };
-        if s.depth > 0 {
-            // nested: interrupts are already masked; drop this frame
-            s.depth = s.depth.saturating_add(1);
-            NESTED.fetch_add(1, Ordering::Relaxed);
-            // SAFETY: the nested token restores "masked", i.e. leaves them masked.
-            unsafe { critical_section::release(restore) };
-            return;
-        }
-        s.depth = 1;
-        s.restore = restore;
-        s.encoder.start_frame(put);
+        // SAFETY: inside the critical section `restore` is the token of; `release` follows.
+        unsafe { (*STATE.0.get()).acquire(restore, put) };
     }
 
     unsafe fn flush() {}
 
     unsafe fn release() {
         // SAFETY: called after `acquire`, inside its critical section.
-        let s = unsafe { &mut *STATE.0.get() };
-        match s.depth {
-            0 => {}
-            1 => {
-                s.encoder.end_frame(put);
-                s.depth = 0;
-                // SAFETY: the token of the outermost acquire.
-                unsafe { critical_section::release(s.restore) };
-            }
-            _ => s.depth -= 1,
-        }
+        unsafe { (*STATE.0.get()).release(put) };
     }
 
     unsafe fn write(bytes: &[u8]) {
         // SAFETY: called between `acquire` and `release`.
-        let s = unsafe { &mut *STATE.0.get() };
-        if s.depth == 1 {
-            s.encoder.write(bytes, put);
-        }
+        unsafe { (*STATE.0.get()).write(bytes, put) };
     }
 }

@@ -85,6 +85,7 @@ mod spi;
 
 use freedrop_firmware::packer::Packer;
 use freedrop_firmware::sampler::{Lock, Sampler};
+#[cfg(not(feature = "panic-proof"))]
 use panic_probe as _;
 use source::DmaSource;
 

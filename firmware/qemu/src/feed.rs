@@ -5,9 +5,9 @@
 use crate::C;
 use crate::an386::Uart;
 use crate::clock;
+use crate::cs_cell::CsCell;
 use crate::ring::{FedSet, RING, Ring};
-use core::cell::RefCell;
-use critical_section::{CriticalSection, Mutex};
+use critical_section::CriticalSection;
 use freedrop_shared::hil::{self, MAX_BATCH, MAX_MESSAGE, Setup, ToHost, ToTarget};
 use freedrop_shared::wire::{samples, writer};
 
@@ -38,7 +38,7 @@ pub struct Feed {
 }
 
 /// The feed, shared by the HIL port's and the sample timer's interrupts and the main loop.
-pub static FEED: Mutex<RefCell<Feed>> = Mutex::new(RefCell::new(Feed {
+pub static FEED: CsCell<Feed> = CsCell::new(Feed {
     sets: Ring::EMPTY,
     requested: 0,
     setup: None,
@@ -47,11 +47,10 @@ pub static FEED: Mutex<RefCell<Feed>> = Mutex::new(RefCell::new(Feed {
     exit: false,
     rejected: 0,
     stalls: 0,
-}));
+});
 
 /// Receive buffer of the HIL port (the RX interrupt only).
-static RX: Mutex<RefCell<heapless::Vec<u8, MAX_MESSAGE>>> =
-    Mutex::new(RefCell::new(heapless::Vec::new()));
+static RX: CsCell<heapless::Vec<u8, MAX_MESSAGE>> = CsCell::new(heapless::Vec::new());
 
 /// Send a message on the HIL port (TX is shared by the interrupts: inside a critical section),
 /// framed by the direct writer (the bytes of `hil::encode`, without postcard's serializer).
@@ -95,17 +94,20 @@ extern "C" fn UART0_RX_IRQ() {
     let start = clock::cycles();
     HIL.clear_interrupts();
     critical_section::with(|cs| {
-        let mut rx = RX.borrow_ref_mut(cs);
+        // SAFETY: RX's only reference (the RX interrupt is its only user)
+        let rx = unsafe { RX.get(cs) };
         while let Some(b) = HIL.read() {
             if b != 0 {
                 if rx.push(b).is_err() {
                     rx.clear();
-                    FEED.borrow_ref_mut(cs).rejected += 1;
+                    // SAFETY: FEED's only reference in this critical section
+                    let feed = unsafe { FEED.get(cs) };
+                    feed.rejected = feed.rejected.wrapping_add(1);
                 }
                 continue;
             }
             if !rx.is_empty() {
-                message(cs, &mut rx);
+                message(cs, rx);
             }
             rx.clear();
         }
@@ -116,11 +118,12 @@ extern "C" fn UART0_RX_IRQ() {
 }
 
 fn message(cs: CriticalSection<'_>, rx: &mut [u8]) {
-    let mut feed = FEED.borrow_ref_mut(cs);
+    // SAFETY: FEED's only reference in this critical section (the caller holds none)
+    let feed = unsafe { FEED.get(cs) };
     let msg = match hil::decode::<ToTarget<'_>>(rx) {
         Ok(m) => m,
         Err(_) => {
-            feed.rejected += 1;
+            feed.rejected = feed.rejected.wrapping_add(1);
             return;
         }
     };
@@ -141,7 +144,7 @@ fn message(cs: CriticalSection<'_>, rx: &mut [u8]) {
             let n = usize::from(count).min(MAX_BATCH);
             let mut buf = [0i16; MAX_BATCH * C];
             if samples::decode(data, n, C, encoding, &mut buf).is_err() {
-                feed.rejected += 1;
+                feed.rejected = feed.rejected.wrapping_add(1);
                 return;
             }
             for (k, set) in buf.chunks_exact(C).take(n).enumerate() {

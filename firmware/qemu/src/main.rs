@@ -29,16 +29,16 @@
 
 mod an386;
 mod clock;
+mod cs_cell;
 mod feed;
+mod logger;
 mod ring;
 mod telemetry_port;
 
 use clock::{PCLK, TIMER0, now_ticks, ticks, us};
-use core::cell::RefCell;
 use core::sync::atomic::{AtomicPtr, Ordering};
 use cortex_m_rt::entry;
-use critical_section::Mutex;
-use defmt_semihosting as _;
+use cs_cell::CsCell;
 use feed::{FEED, HIL, send, top_up};
 use freedrop_firmware::config::Config;
 use freedrop_firmware::layout::{nose_9, standard_9};
@@ -66,7 +66,7 @@ impl SampleSource<C> for Staged {
 }
 
 type Samp = Sampler<'static, Staged, C, R>;
-type Shared = Mutex<RefCell<Samp>>;
+type Shared = CsCell<Samp>;
 
 /// The sampler, once the setup has built it.
 static SAMPLER: AtomicPtr<Shared> = AtomicPtr::new(core::ptr::null_mut());
@@ -83,7 +83,9 @@ struct CsLock(&'static Shared);
 
 impl Lock<'static, Staged, C, R> for CsLock {
     fn lock<T>(&mut self, f: impl FnOnce(&mut Samp) -> T) -> T {
-        critical_section::with(|cs| f(&mut self.0.borrow_ref_mut(cs)))
+        // SAFETY: the sampler's only reference in this critical section: the packer's closures
+        // get the sampler and cannot reach the cell (it is private to this file)
+        critical_section::with(|cs| f(unsafe { self.0.get(cs) }))
     }
 }
 
@@ -119,7 +121,8 @@ extern "C" fn TIMER0_IRQ() {
         // start, or after waiting for the host, the time base's frozen time); once done,
         // whether the main loop has work (a block or an event to take, the host's stop)
         let done = critical_section::with(|cs| {
-            let mut s = shared.borrow_ref_mut(cs);
+            // SAFETY: the sampler's and the feed's only references in this critical section
+            let (s, feed) = unsafe { (shared.get(cs), FEED.get(cs)) };
             let now = if frozen {
                 clock::ticks_us(cs).1
             } else {
@@ -130,7 +133,6 @@ extern "C" fn TIMER0_IRQ() {
                 return Some(true);
             }
             let want = s.index_due(now);
-            let mut feed = FEED.borrow_ref_mut(cs);
             let taken = feed.sets.take_into(want, &mut s.source_mut().0);
             if taken.is_none() && feed.stop {
                 // the host has no more
@@ -141,7 +143,7 @@ extern "C" fn TIMER0_IRQ() {
             } else {
                 want
             };
-            top_up(cs, &mut feed, from);
+            top_up(cs, feed, from);
             match taken {
                 Some(release) => {
                     if release {
@@ -161,7 +163,8 @@ extern "C" fn TIMER0_IRQ() {
             clock::freeze();
             frozen = true;
             critical_section::with(|cs| {
-                let mut f = FEED.borrow_ref_mut(cs);
+                // SAFETY: the feed's only reference in this critical section
+                let f = unsafe { FEED.get(cs) };
                 f.stalls = f.stalls.wrapping_add(1);
             });
         }
@@ -187,14 +190,15 @@ extern "C" fn TIMER0_IRQ() {
 
 fn report(packer: &Packer<C>, shared: &'static Shared, armed_at: u64) -> Report {
     critical_section::with(|cs| {
-        let s = shared.borrow_ref(cs);
-        let k = packer.counters(&s);
+        // SAFETY: the sampler's and the feed's only references in this critical section
+        let (s, feed) = unsafe { (shared.get(cs), FEED.get(cs)) };
+        let k = packer.counters(s);
         let now = ticks(cs);
         let c = clock::accounted(cs);
         let ns = |t: u64| t * (1_000_000_000 / PCLK);
         Report {
             counters: k,
-            stalls: FEED.borrow_ref(cs).stalls,
+            stalls: feed.stalls,
             elapsed_ns: ns(now.saturating_sub(armed_at)),
             tick_ns: ns(c.tick),
             hil_ns: ns(c.hil),
@@ -227,7 +231,8 @@ fn main() -> ! {
         )
     });
     let setup = loop {
-        if let Some(s) = critical_section::with(|cs| FEED.borrow_ref(cs).setup) {
+        // SAFETY: the feed's only reference in this critical section
+        if let Some(s) = critical_section::with(|cs| unsafe { FEED.get(cs) }.setup) {
             break s;
         }
         cortex_m::asm::wfi();
@@ -250,9 +255,15 @@ fn main() -> ! {
         description_every_us: 1_000_000,
         housekeeping_every_us: 1_000_000,
     };
-    let record = RECORD.init(Record::new());
+    // (run once: `main` does not return; a second init would be a bug, and ends the session)
+    let Some(record) = RECORD.try_init_with(Record::new) else {
+        fail()
+    };
     let sampler = Sampler::new(Staged([0; C]), &layout, &cfg, record);
-    let shared: &'static Shared = SAMPLER_CELL.init(Mutex::new(RefCell::new(sampler)));
+    let Some(shared) = SAMPLER_CELL.try_init(CsCell::new(sampler)) else {
+        fail()
+    };
+    let shared: &'static Shared = shared;
     SAMPLER.store(core::ptr::from_ref(shared).cast_mut(), Ordering::Release);
     let mut lock = CsLock(shared);
     let mut packer: Packer<C> = Packer::new(layout, cfg);
@@ -260,7 +271,7 @@ fn main() -> ! {
     // the time base starts with the run (no wraps lost while waiting for the setup)
     clock::start_cycle_count();
     clock::start();
-    clock::start_sampling(PCLK / u64::from(rate));
+    clock::start_sampling(PCLK / u64::from(rate.max(1)));
     let start = now_ticks();
     let mut link = TelemetryPort::new(u64::from(setup.link_bytes_per_s), start);
     let mut armed_at = start;
@@ -286,8 +297,8 @@ fn main() -> ! {
         packer.poll(now_us, &mut lock, &mut link);
         let (armed, new_rate, next, stop, report_wanted, exit, more) =
             critical_section::with(|cs| {
-                let s = shared.borrow_ref(cs);
-                let f = FEED.borrow_ref(cs);
+                // SAFETY: the sampler's and the feed's only references in this critical section
+                let (s, f) = unsafe { (shared.get(cs), FEED.get(cs)) };
                 let next = s.next_index();
                 (
                     s.is_armed(),
@@ -302,7 +313,7 @@ fn main() -> ! {
         if new_rate != rate {
             rate = new_rate;
             quiet_margin_us = margin(rate);
-            clock::start_sampling(PCLK / u64::from(rate));
+            clock::start_sampling(PCLK / u64::from(rate.max(1)));
         }
         if armed && !stopped && next == 0 {
             armed_at = now;
@@ -311,13 +322,15 @@ fn main() -> ! {
             lock.lock(|s| s.disarm());
             stopped = true;
             defmt::info!("stopped after {} sets", next);
-            critical_section::with(|cs| FEED.borrow_ref_mut(cs).report = true);
+            // SAFETY: the feed's only reference in this critical section
+            critical_section::with(|cs| unsafe { FEED.get(cs) }.report = true);
             continue;
         }
         if report_wanted && packer.is_idle() {
             let r = report(&packer, shared, armed_at);
             critical_section::with(|cs| {
-                FEED.borrow_ref_mut(cs).report = false;
+                // SAFETY: the feed's only reference in this critical section
+                unsafe { FEED.get(cs) }.report = false;
                 send(cs, &ToHost::Report(r));
             });
             defmt::info!(
@@ -350,6 +363,17 @@ fn main() -> ! {
     }
 }
 
+/// End the session with a failure (what cannot happen: a second initialisation).
+fn fail() -> ! {
+    cortex_m_semihosting::debug::exit(cortex_m_semihosting::debug::EXIT_FAILURE);
+    loop {
+        cortex_m::asm::wfi();
+    }
+}
+
+/// Without the link-time proof (`--no-default-features`, for `scripts/panic-audit`): a panic
+/// ends the session with a failure.
+#[cfg(not(feature = "panic-proof"))]
 #[panic_handler]
 fn panic(_: &core::panic::PanicInfo) -> ! {
     cortex_m_semihosting::debug::exit(cortex_m_semihosting::debug::EXIT_FAILURE);
