@@ -779,6 +779,128 @@ mod tests {
         }
     }
 
+    /// A source the test never reads (the record is filled directly).
+    struct Unread;
+    impl SampleSource<9> for Unread {
+        fn read(&mut self, _: &mut [i16; 9]) -> Result<(), crate::source::Fault> {
+            Ok(())
+        }
+    }
+
+    /// `gather` as it was, a tick at a time through `Record::get`, for the base group.
+    fn gather_each(
+        record: &Record<9, 300>,
+        saturation: &[u16; 9],
+        channels: &[u8],
+        from: u32,
+        end: u32,
+        max: usize,
+        out: &mut [i16],
+    ) -> GroupRun {
+        let end = end.min(record.next_index());
+        let mut k = u64::from(from);
+        let mut skipped = 0;
+        let oldest = u64::from(record.oldest_index());
+        if k < oldest {
+            let last = u64::from(end).max(k);
+            skipped = oldest.min(last) - k;
+            k = oldest.min(last);
+        }
+        let width = channels.len();
+        let mut run = GroupRun {
+            first: k,
+            sets: 0,
+            skipped,
+            next: from,
+            first_tick: from,
+            saturated: 0,
+        };
+        loop {
+            let tick = k as u32;
+            if k >= u64::from(end) || run.sets >= max {
+                run.next = if run.sets >= max { tick } else { end.max(from) };
+                break;
+            }
+            match record.get(tick) {
+                Some(set) => {
+                    if run.sets == 0 {
+                        run.first = k;
+                        run.first_tick = tick;
+                    }
+                    for (j, &c) in channels.iter().enumerate() {
+                        let v = set[usize::from(c)];
+                        if let Some(o) = out.get_mut(run.sets * width + j) {
+                            *o = v;
+                        }
+                        if v.unsigned_abs() >= saturation[usize::from(c)] {
+                            run.saturated |= 1 << j;
+                        }
+                    }
+                    run.sets += 1;
+                }
+                None if run.sets == 0 => run.skipped += 1,
+                None => {
+                    run.next = tick;
+                    break;
+                }
+            }
+            k += 1;
+        }
+        run
+    }
+
+    #[test]
+    fn the_base_groups_gather_is_the_tick_at_a_time_one() {
+        let layout = crate::layout::standard_9([0.9, 0.0, 0.0]);
+        let cfg = Config {
+            model_id: "T",
+            sample_rate_hz: 1000,
+            block_len: 128,
+            encoding: freedrop_shared::wire::Encoding::Rice,
+            description_every_us: 1_000_000,
+            housekeeping_every_us: 1_000_000,
+        };
+        let mut lcg = 3u32;
+        let mut next = move || {
+            lcg = lcg.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            lcg >> 8
+        };
+        let mut record: std::boxed::Box<Record<9, 300>> = std::boxed::Box::default();
+        let mut i = 0u32;
+        for round in 0..120 {
+            // a stretch of sets, with holes (overruns) now and then
+            for _ in 0..(next() % 90) {
+                i += if next() % 13 == 0 { 2 + next() % 30 } else { 1 };
+                let mut set = [0i16; 9];
+                for v in set.iter_mut() {
+                    *v = (next() as i16) >> [12, 4, 0][round % 3];
+                }
+                record.push(i, &set);
+            }
+            let saturation = {
+                let s = Sampler::new(Unread, &layout, &cfg, &mut record);
+                s.saturation
+            };
+            let s = Sampler::new(Unread, &layout, &cfg, &mut record);
+            for _ in 0..40 {
+                let channels: &[u8] =
+                    [&[3u8, 4, 5, 6, 7, 8][..], &[0, 1, 2], &[0, 2, 4, 6]][(next() % 3) as usize];
+                let from = i.saturating_sub(next() % 400);
+                let end = from + next() % 300;
+                let max = (next() % 140) as usize;
+                let rate = Rate {
+                    hz: cfg.sample_rate_hz,
+                    base: cfg.sample_rate_hz,
+                };
+                let (mut a, mut b) = ([0i16; 128 * 16], [0i16; 128 * 16]);
+                let got = s.gather(rate, channels, from, end, max, &mut a);
+                let want = gather_each(s.record, &saturation, channels, from, end, max, &mut b);
+                assert_eq!(got, want, "{from}..{end} max {max}");
+                assert_eq!(a, b);
+            }
+        }
+    }
+
     #[test]
     fn the_tick_stepper_is_tick_of() {
         for (hz, base) in [
