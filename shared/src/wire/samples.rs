@@ -798,6 +798,74 @@ mod tests {
         n
     }
 
+    /// Recorded blocks: run 204 at 10,000 sets/s as the version-1 firmware sent it (a real
+    /// drop's nine channels: the tumble, the ejector's shock, the held ADXL375) re-blocked
+    /// every way the firmware blocks it — all nine channels, the six of group 0, the
+    /// ADXL375's three — in blocks of 1 to 256 sets at every offset step;
+    /// and every Rice block of the wire vectors, whose payload must come out as recorded.
+    #[test]
+    fn recorded_blocks_encode_as_the_reference_does() {
+        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/..");
+        let capture = std::fs::read(std::format!(
+            "{dir}/firmware/tests/data/run204-10000-v1.bin"
+        ))
+        .unwrap();
+        let mut sets: Vec<[i16; 9]> = Vec::new();
+        for piece in capture.split(|&b| b == 0).filter(|p| !p.is_empty()) {
+            let mut buf = piece.to_vec();
+            if let Ok(crate::wire::Decoded::V1(f)) = crate::wire::decode_frame(&mut buf)
+                && let crate::wire::v1::Body::Samples(b) = f.body
+            {
+                let mut out = vec![0i16; usize::from(b.sets) * 9];
+                b.decode(&mut out).unwrap();
+                sets.extend(out.chunks(9).map(|c| <[i16; 9]>::try_from(c).unwrap()));
+            }
+        }
+        assert!(sets.len() > 2000, "{} sets", sets.len());
+        let mut blocks = 0;
+        for &len in &[1usize, 2, 3, 7, 16, 40, 41, 64, 100, 128, 256] {
+            for start in (0..sets.len().saturating_sub(len)).step_by(len.max(97)) {
+                let run = &sets[start..start + len];
+                let all: Vec<i16> = run.iter().flatten().copied().collect();
+                let g0: Vec<i16> = run.iter().flat_map(|s| s[3..9].to_vec()).collect();
+                // the ADXL375's three (read every set here: its held repeats included)
+                let g1: Vec<i16> = run.iter().flat_map(|s| s[0..3].to_vec()).collect();
+                same_as_reference(&all, 9);
+                same_as_reference(&g0, 6);
+                same_as_reference(&g1, 3);
+                blocks += 3;
+            }
+        }
+        let mut vectors = 0;
+        for e in std::fs::read_dir(std::format!("{dir}/docs/wire-vectors")).unwrap() {
+            let path = e.unwrap().path().join("capture.bin");
+            let Ok(bytes) = std::fs::read(&path) else {
+                continue;
+            };
+            for piece in bytes.split(|&b| b == 0).filter(|p| !p.is_empty()) {
+                let mut buf = piece.to_vec();
+                if let Ok(crate::wire::Decoded::Frame { frame, .. }) =
+                    crate::wire::decode_frame(&mut buf)
+                    && let crate::wire::Body::Samples(b) = frame.body
+                    && b.encoding == Encoding::Rice
+                {
+                    let c = usize::from(b.channels);
+                    let mut out = vec![0i16; usize::from(b.sets) * c];
+                    b.decode(&mut out).unwrap();
+                    let mut enc = vec![0u8; rice_max_len(usize::from(b.sets), c)];
+                    let n = encode(&out, c, Encoding::Rice, &mut enc).unwrap();
+                    assert_eq!(&enc[..n], b.data, "{}", path.display());
+                    same_as_reference(&out, c);
+                    vectors += 1;
+                }
+            }
+        }
+        assert!(
+            blocks > 300 && vectors > 50,
+            "{blocks} recorded, {vectors} vector blocks"
+        );
+    }
+
     /// `sets` sets of `channels` channels, each channel's signal kind (white, random walk,
     /// noise about a level, rails, slow ramp with noise, constant, steps, small white)
     /// picked by three bits of `modes`.
